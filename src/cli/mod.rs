@@ -1,0 +1,50 @@
+//! The subcommands of `bench`, one file each. `anyhow` lives only here.
+
+pub mod eval;
+pub mod obstacles;
+pub mod table;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// crowdbench: obstacle-aware pedestrian trajectory prediction benchmark.
+#[derive(Debug, Parser)]
+#[command(name = "bench", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Evaluate a model on a dataset's test split and print the benchmark table.
+    Eval(eval::EvalArgs),
+    /// Measure how well a dataset's obstacles fit its ground-truth tracks.
+    Obstacles(obstacles::ObstaclesArgs),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli.command {
+        Command::Eval(a) => eval::run(a),
+        Command::Obstacles(a) => obstacles::run(a),
+    }
+}
+
+/// Exit code for an error: 2 when the input was bad (a dataset, obstacle or scenario file, a
+/// usage mistake), 1 otherwise.
+pub fn exit_code(err: &anyhow::Error) -> u8 {
+    let bad_input = err.chain().any(|c| {
+        c.is::<crate::data::DataError>()
+            || c.is::<crate::geometry::ObstacleError>()
+            || c.is::<crate::error::InvalidFile>()
+            || c.is::<UsageError>()
+    });
+    if bad_input { 2 } else { 1 }
+}
+
+/// A command-line value that parses but makes no sense (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UsageError(pub String);

@@ -1,0 +1,60 @@
+//! The data layer (stage: files → `Recording` → `Window`).
+//!
+//! `ethucy` reads and writes the 4-column trajectory format, `dataset` opens a dataset
+//! directory (card, splits, obstacles), `windows` cuts recordings into the 8 + 12 windows of the
+//! SGAN rule.
+
+pub mod dataset;
+pub mod ethucy;
+pub mod obstacle_fit;
+pub mod recording;
+pub mod windows;
+
+pub use dataset::{Dataset, DatasetCard, Part};
+pub use recording::{Provenance, Recording, Row};
+pub use windows::{AgentTrack, PartialTrack, Protocol, Window, windows, windows_of};
+
+/// Errors of the data layer; each names the file and, where there is one, the line or field.
+#[derive(Debug, thiserror::Error)]
+pub enum DataError {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}:{line}: {message}")]
+    Parse {
+        path: String,
+        line: usize,
+        message: String,
+    },
+    #[error("{path}: line {line}, column {column}: {message}")]
+    Json {
+        path: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{path}: {field}: found {value}, expected {expected}")]
+    Invalid {
+        path: String,
+        field: String,
+        value: String,
+        expected: String,
+    },
+    #[error("{path}: empty: no trajectory rows; expected at least one `frame_id ped_id x y` line")]
+    Empty { path: String },
+    #[error(
+        "no dataset `{name}`: none of {tried:?} exists; expected a dataset name under datasets/ or a directory with a dataset.json"
+    )]
+    NoDataset { name: String, tried: Vec<String> },
+    #[error("{dataset}: no scene `{scene}`; expected one of {known:?}")]
+    NoScene {
+        dataset: String,
+        scene: String,
+        known: Vec<String>,
+    },
+    #[error(transparent)]
+    Obstacles(#[from] crate::geometry::ObstacleError),
+}

@@ -1,0 +1,9 @@
+//! Evaluation (stage: `Window` + `WindowPrediction` → `ScoreRow`). Never depends on burn:
+//! predictions arrive as plain arrays.
+
+pub mod metrics;
+pub mod score;
+pub mod trajnet;
+
+pub use metrics::PedCollisionRule;
+pub use score::{MetricConfig, ScoreRow, Tally, WindowPrediction, average_row, score};

@@ -1,0 +1,23 @@
+//! crowdbench: a benchmark harness for obstacle-aware pedestrian trajectory prediction.
+//!
+//! The pipeline, one stage per module, each consuming the previous stage's type:
+//!
+//! ```text
+//! datasets/<name>/ (4-column files + obstacles JSON) ─data─► Recording
+//! Recording ─data::windows (SGAN rule, 8 obs + 12 pred)─► Window[]
+//! Window[] ─model (cvm | linear | …)─► WindowPrediction (plain arrays)
+//! Window[] + WindowPrediction[] ─eval─► ScoreRow (ADE/FDE, Trajnet++ collisions, obstacles)
+//! ```
+//!
+//! `geometry` holds the obstacle shapes (parry2d) every stage shares.
+
+pub mod cli;
+pub mod data;
+pub mod error;
+pub mod eval;
+pub mod fsutil;
+pub mod geometry;
+pub mod model;
+
+/// The crate version written into every output.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,19 @@
+//! The `bench` command line: parse, call into the library, print the error chain, exit.
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    let cli = crowdbench::cli::Cli::parse();
+    match crowdbench::cli::run(cli) {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("error: {err}");
+            for cause in err.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(crowdbench::cli::exit_code(&err))
+        }
+    }
+}
