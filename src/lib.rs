@@ -18,6 +18,7 @@ pub mod eval;
 pub mod fsutil;
 pub mod geometry;
 pub mod model;
+pub mod train;
 
 /// The crate version written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

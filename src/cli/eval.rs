@@ -92,7 +92,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     for scene in &scenes {
         let recs = ds.load(scene, a.split)?;
         let windows = windows_of(&recs, &cfg.protocol);
-        let preds = predict_baseline(a.model, &recs, &windows, &cfg.protocol);
+        let preds = predict_baseline(a.model, &recs, &windows, &cfg.protocol)?;
         let tally = score(&recs, &windows, &preds, &cfg);
         rows.push(tally.row(&ds.card.name, scene, a.split.name(), a.model.name()));
         if let Some(dir) = &a.predictions {

@@ -40,6 +40,7 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
             || c.is::<crate::geometry::ObstacleError>()
             || c.is::<crate::error::InvalidFile>()
             || c.is::<UsageError>()
+            || c.is::<crate::model::ModelError>()
     });
     if bad_input { 2 } else { 1 }
 }

@@ -1,9 +1,43 @@
 //! Predictors (stage: `Window` → `WindowPrediction`).
 //!
-//! The non-learned baselines live in `baselines`; the learned graph forecasters arrive with
-//! burn. Every model is named by [`ModelName`].
+//! The non-learned baselines live in `baselines`; the learned graph forecasters (burn) in
+//! `backend` (the one file naming the burn backend), `batch` (windows → tensors with masks),
+//! `lstm`, `interaction` (the aggregators), `forecaster` and `predict` (rollouts → plain
+//! arrays). Every model is named by [`ModelName`].
 
+pub mod backend;
 pub mod baselines;
+pub mod batch;
+pub mod forecaster;
+pub mod interaction;
+pub mod lstm;
+pub mod predict;
+
+pub use forecaster::{Aggregator, Forecaster, ForecasterConfig};
+
+/// Errors of the model layer.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error(
+        "{recording}: frame {frame}, pedestrian {ped}: position {value} is not finite; expected finite metres (NaN or infinite input is refused before it reaches a model)"
+    )]
+    NonFinite {
+        recording: String,
+        frame: i64,
+        ped: i64,
+        value: String,
+    },
+    #[error("window refers to recording #{0}, which is not in the list given")]
+    NoRecording(usize),
+    #[error(
+        "`{0}` is a learned model: it needs a checkpoint (`--checkpoint DIR`) or `bench train`"
+    )]
+    Learned(&'static str),
+    #[error("reading a tensor back: {0}")]
+    Tensor(String),
+    #[error("`{0}` is not a learned model; it needs no training")]
+    NotLearned(&'static str),
+}
 
 use crate::data::{Protocol, Recording, Window};
 use crate::eval::WindowPrediction;
@@ -18,6 +52,14 @@ pub enum ModelName {
     Cvm,
     /// Linear least-squares fit of the observed positions.
     Linear,
+    /// Structural-RNN: graph forecaster, sum aggregator, no obstacles.
+    Srnn,
+    /// Social Attention: graph forecaster, scaled dot-product attention, no obstacles.
+    SocialAttention,
+    /// H-H: graph forecaster, multi-node attention, no obstacles (the paper).
+    Hh,
+    /// H-H-O: graph forecaster, multi-node attention with obstacle edges (the paper).
+    Hho,
 }
 
 impl ModelName {
@@ -25,23 +67,53 @@ impl ModelName {
         match self {
             ModelName::Cvm => "cvm",
             ModelName::Linear => "linear",
+            ModelName::Srnn => "srnn",
+            ModelName::SocialAttention => "social_attention",
+            ModelName::Hh => "hh",
+            ModelName::Hho => "hho",
         }
+    }
+
+    /// Every model, in the table's order.
+    pub const ALL: [ModelName; 6] = [
+        ModelName::Srnn,
+        ModelName::SocialAttention,
+        ModelName::Hh,
+        ModelName::Hho,
+        ModelName::Cvm,
+        ModelName::Linear,
+    ];
+
+    /// The aggregator and obstacle edges of a learned model; `None` for a baseline.
+    pub fn graph(self) -> Option<(Aggregator, bool)> {
+        match self {
+            ModelName::Cvm | ModelName::Linear => None,
+            ModelName::Srnn => Some((Aggregator::Sum, false)),
+            ModelName::SocialAttention => Some((Aggregator::Dot, false)),
+            ModelName::Hh => Some((Aggregator::Multinode, false)),
+            ModelName::Hho => Some((Aggregator::Multinode, true)),
+        }
+    }
+
+    pub fn is_learned(self) -> bool {
+        self.graph().is_some()
     }
 }
 
-/// Predicts every window with a non-learned model.
+/// Predicts every window with a non-learned model (a learned one is an error).
 pub fn predict_baseline(
     model: ModelName,
     _recs: &[Recording],
     windows: &[Window],
     protocol: &Protocol,
-) -> Vec<WindowPrediction> {
+) -> Result<Vec<WindowPrediction>, ModelError> {
     let f = match model {
         ModelName::Cvm => baselines::constant_velocity,
         ModelName::Linear => baselines::linear_fit,
+        learned => return Err(ModelError::Learned(learned.name())),
     };
-    windows
+    Ok(windows
         .iter()
         .map(|w| baselines::predict_window(w, protocol, f))
-        .collect()
+        .collect())
 }

@@ -1,0 +1,89 @@
+//! An LSTM cell built from one `Linear` layer, and seeded initialisers.
+//!
+//! `burn::nn::Lstm` runs whole sequences and has no single-step cell; the graph forecaster
+//! updates every edge and node one frame at a time (the spatial edges depend on the previous
+//! frame's prediction during rollout), so the cell is written here: one matmul over
+//! `[x, h]` gives the four gates.
+//!
+//! Weights are drawn from a ChaCha RNG seeded by the config (never burn's global RNG), so the
+//! same seed gives bit-identical initial weights whatever else runs in the process.
+
+use burn::module::{Module, Param};
+use burn::nn::Linear;
+use burn::tensor::activation::{sigmoid, tanh};
+use burn::tensor::{Tensor, TensorData};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use super::backend::Device;
+
+/// A `Linear` layer `[.., d_in] → [.., d_out]` with weights and bias uniform in
+/// `±1/√d_in` (PyTorch's default bound), drawn from `rng`.
+pub fn linear(rng: &mut ChaCha8Rng, d_in: usize, d_out: usize, device: &Device) -> Linear {
+    let bound = 1.0 / (d_in.max(1) as f32).sqrt();
+    linear_bound(rng, d_in, d_out, bound, device)
+}
+
+/// A `Linear` layer with weights and bias uniform in `±bound`.
+pub fn linear_bound(
+    rng: &mut ChaCha8Rng,
+    d_in: usize,
+    d_out: usize,
+    bound: f32,
+    device: &Device,
+) -> Linear {
+    let w: Vec<f32> = (0..d_in * d_out)
+        .map(|_| rng.random_range(-bound..=bound))
+        .collect();
+    let b: Vec<f32> = (0..d_out)
+        .map(|_| rng.random_range(-bound..=bound))
+        .collect();
+    linear_from(&w, &b, d_in, d_out, device)
+}
+
+/// A `Linear` layer with the given weights (`[d_in, d_out]` row-major) and bias.
+pub fn linear_from(w: &[f32], b: &[f32], d_in: usize, d_out: usize, device: &Device) -> Linear {
+    Linear {
+        weight: Param::from_tensor(Tensor::from_data(
+            TensorData::new(w.to_vec(), [d_in, d_out]),
+            device,
+        )),
+        bias: Some(Param::from_tensor(Tensor::from_data(
+            TensorData::new(b.to_vec(), [d_out]),
+            device,
+        ))),
+    }
+}
+
+/// One LSTM step: `[M, d_in]` input, `[M, H]` state → `[M, H]` state.
+#[derive(Module, Debug)]
+pub struct LstmCell {
+    /// `[d_in + H] → [4H]`: input, forget, cell and output gates.
+    pub gates: Linear,
+    pub hidden: usize,
+}
+
+impl LstmCell {
+    /// Weights uniform in `±1/√H` (PyTorch's LSTM initialisation).
+    pub fn new(rng: &mut ChaCha8Rng, d_in: usize, hidden: usize, device: &Device) -> LstmCell {
+        let bound = 1.0 / (hidden.max(1) as f32).sqrt();
+        LstmCell {
+            gates: linear_bound(rng, d_in + hidden, 4 * hidden, bound, device),
+            hidden,
+        }
+    }
+
+    /// `(h, c) ← cell(x, (h, c))`.
+    pub fn forward(&self, x: Tensor<2>, h: Tensor<2>, c: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let g = self.gates.forward(Tensor::cat(vec![x, h], 1));
+        let mut parts = g.chunk(4, 1).into_iter();
+        let (Some(i), Some(f), Some(gg), Some(o)) =
+            (parts.next(), parts.next(), parts.next(), parts.next())
+        else {
+            unreachable!("chunk(4) of a [M, 4H] tensor gives 4 parts")
+        };
+        let c = sigmoid(f) * c + sigmoid(i) * tanh(gg);
+        let h = sigmoid(o) * tanh(c.clone());
+        (h, c)
+    }
+}

@@ -1,0 +1,286 @@
+//! Prediction with a trained forecaster: 12-step rollouts after the 8 observed frames, as plain
+//! arrays for the metrics.
+//!
+//! - deterministic: the mean displacement is fed back at every step;
+//! - sampled: a displacement drawn from the predicted bivariate Gaussian is fed back (seeded
+//!   ChaCha RNG; the same seed gives the same samples). `samples` rollouts per agent (30 for the
+//!   paper's protocol: the mean ADE/FDE over the 30); the first `best_of` of them (20) are the
+//!   best-of-K samples.
+//!
+//! Only the observed positions enter the model; after that its own predictions do (relative
+//! positions and obstacle edges are recomputed from the predicted positions at every step).
+
+use burn::tensor::{Tensor, TensorData};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::ModelError;
+use super::backend::Device;
+use super::batch::{Batch, GraphWindow, StepTensors, batch_data, plan_batches, step_features};
+use super::forecaster::{Forecaster, ForecasterConfig, gaussian_nll};
+use crate::data::{Protocol, Recording, Window};
+use crate::eval::WindowPrediction;
+use crate::eval::metrics::{ade, fde};
+use crate::geometry::Point;
+
+/// How to roll out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Feed {
+    Mean,
+    Sample,
+}
+
+/// Prediction settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PredictConfig {
+    /// Sampled rollouts per agent (0: deterministic only).
+    pub samples: usize,
+    /// How many of them form the best-of-K set.
+    pub best_of: usize,
+    pub seed: u64,
+    /// Windows per batch (before replication for the samples).
+    pub batch_size: usize,
+    /// Padded pairs `B·N²` per batch (after replication).
+    pub max_pairs: usize,
+}
+
+impl Default for PredictConfig {
+    fn default() -> Self {
+        PredictConfig {
+            samples: 30,
+            best_of: 20,
+            seed: 0,
+            batch_size: 64,
+            max_pairs: 200_000,
+        }
+    }
+}
+
+/// The (μx, μy, σx, σy, ρ) of one agent from a raw head output row.
+pub fn gaussian_params(row: &[f32]) -> [f64; 5] {
+    let c = |v: f32| (v as f64).clamp(-10.0, 10.0);
+    [
+        row[0] as f64,
+        row[1] as f64,
+        c(row[2]).exp(),
+        c(row[3]).exp(),
+        (row[4] as f64).tanh(),
+    ]
+}
+
+/// Rolls out `windows` (rotation 0) once: `[window][agent][pred]` positions.
+pub fn rollout(
+    model: &Forecaster,
+    cfg: &ForecasterConfig,
+    windows: &[GraphWindow<'_>],
+    protocol: &Protocol,
+    feed: Feed,
+    rng: &mut ChaCha8Rng,
+    device: &Device,
+) -> Result<Vec<Vec<Vec<Point>>>, ModelError> {
+    let obs = protocol.obs;
+    let data = batch_data(
+        windows,
+        model.uses_obstacles(),
+        cfg.lambda_m,
+        protocol,
+        obs,
+        false,
+    );
+    let dims = data.dims;
+    let batch = Batch::new(&data, device);
+    let mut state = model.zero_state(dims, device);
+    let mut out: Option<Tensor<2>> = None;
+    for x in &batch.steps {
+        let (o, s) = model.step(x, &batch.pair_mask, dims, state);
+        state = s;
+        out = Some(o);
+    }
+    let mut cur: Vec<Vec<Point>> = windows
+        .iter()
+        .map(|w| w.positions.iter().map(|p| p[obs - 1]).collect())
+        .collect();
+    let mut result: Vec<Vec<Vec<Point>>> = windows
+        .iter()
+        .map(|w| vec![Vec::with_capacity(protocol.pred); w.agents()])
+        .collect();
+    for k in 0..protocol.pred {
+        let Some(o) = out.take() else { break };
+        let v: Vec<f32> = o
+            .try_into_vec_as::<f32>()
+            .map_err(|e| ModelError::Tensor(format!("{e:?}")))?;
+        let mut next = cur.clone();
+        for (bi, w) in windows.iter().enumerate() {
+            for i in 0..w.agents() {
+                let r = (bi * dims.n + i) * 5;
+                let [mx, my, sx, sy, rho] = gaussian_params(&v[r..r + 5]);
+                let d = match feed {
+                    Feed::Mean => [mx, my],
+                    Feed::Sample => {
+                        let z1: f64 = StandardNormal.sample(rng);
+                        let z2: f64 = StandardNormal.sample(rng);
+                        [
+                            mx + sx * z1,
+                            my + sy * (rho * z1 + (1.0 - rho * rho).max(0.0).sqrt() * z2),
+                        ]
+                    }
+                };
+                next[bi][i] = [cur[bi][i][0] + d[0], cur[bi][i][1] + d[1]];
+                result[bi][i].push(next[bi][i]);
+            }
+        }
+        if k + 1 < protocol.pred {
+            let f = step_features(windows, dims, &next, Some(&cur), cfg.lambda_m);
+            let x = StepTensors::new(&f, dims, device);
+            let (o, s) = model.step(&x, &batch.pair_mask, dims, state);
+            state = s;
+            out = Some(o);
+        }
+        cur = next;
+    }
+    Ok(result)
+}
+
+/// Predictions of every window plus the paper-protocol sums.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Predictions {
+    /// Mean rollout, and the first `best_of` sampled rollouts as `samples`.
+    pub windows: Vec<WindowPrediction>,
+    /// Mean over agents of the mean over the sampled rollouts of ADE / FDE (the paper's
+    /// protocol); `None` without samples.
+    pub paper_ade_m: Option<f64>,
+    pub paper_fde_m: Option<f64>,
+    /// Samples per agent behind `paper_*`.
+    pub samples: usize,
+}
+
+/// Predicts every window of `windows` (cut from `recs`).
+pub fn predict(
+    model: &Forecaster,
+    cfg: &ForecasterConfig,
+    recs: &[Recording],
+    windows: &[Window],
+    protocol: &Protocol,
+    pc: &PredictConfig,
+    device: &Device,
+) -> Result<Predictions, ModelError> {
+    let gws: Vec<GraphWindow<'_>> = windows
+        .iter()
+        .map(|w| GraphWindow::new(w, recs, protocol, protocol.obs, 0.0))
+        .collect::<Result<_, _>>()?;
+    let order: Vec<usize> = (0..gws.len()).collect();
+    let reps = pc.samples.max(1);
+    let batches = plan_batches(
+        &order,
+        |i| gws[i].agents(),
+        pc.batch_size,
+        (pc.max_pairs / reps).max(1),
+    );
+    let mut out: Vec<Option<WindowPrediction>> = vec![None; gws.len()];
+    let mut rng = ChaCha8Rng::seed_from_u64(pc.seed);
+    let (mut sum_ade, mut sum_fde, mut agents) = (0.0, 0.0, 0usize);
+    for idx in batches {
+        let group: Vec<GraphWindow<'_>> = idx.iter().map(|&i| gws[i].clone()).collect();
+        let mean = rollout(model, cfg, &group, protocol, Feed::Mean, &mut rng, device)?;
+        let sampled = if pc.samples > 0 {
+            let rep: Vec<GraphWindow<'_>> = (0..pc.samples)
+                .flat_map(|_| group.iter().cloned())
+                .collect();
+            Some(rollout(
+                model,
+                cfg,
+                &rep,
+                protocol,
+                Feed::Sample,
+                &mut rng,
+                device,
+            )?)
+        } else {
+            None
+        };
+        for (g, &wi) in idx.iter().enumerate() {
+            let samples = sampled.as_ref().map(|s| {
+                (0..group[g].agents())
+                    .map(|a| {
+                        (0..pc.samples)
+                            .map(|k| s[k * group.len() + g][a].clone())
+                            .collect::<Vec<_>>()
+                    })
+                    .collect::<Vec<_>>()
+            });
+            if let Some(samples) = &samples {
+                for (a, agent) in windows[wi].agents.iter().enumerate() {
+                    let fut = agent.future(protocol);
+                    let k = samples[a].len() as f64;
+                    sum_ade += samples[a].iter().map(|s| ade(s, fut)).sum::<f64>() / k;
+                    sum_fde += samples[a].iter().map(|s| fde(s, fut)).sum::<f64>() / k;
+                    agents += 1;
+                }
+            }
+            out[wi] = Some(WindowPrediction {
+                mean: mean[g].clone(),
+                samples: samples.map(|s| {
+                    s.into_iter()
+                        .map(|mut v| {
+                            v.truncate(pc.best_of);
+                            v
+                        })
+                        .collect()
+                }),
+            });
+        }
+    }
+    let windows: Vec<WindowPrediction> = out.into_iter().flatten().collect();
+    let mean_of = |s: f64| (agents > 0).then(|| s / agents as f64);
+    Ok(Predictions {
+        windows,
+        paper_ade_m: mean_of(sum_ade),
+        paper_fde_m: mean_of(sum_fde),
+        samples: pc.samples,
+    })
+}
+
+/// Teacher-forced mean NLL per (agent, predicted step) of the windows' true futures, nats.
+pub fn nll(
+    model: &Forecaster,
+    cfg: &ForecasterConfig,
+    recs: &[Recording],
+    windows: &[Window],
+    protocol: &Protocol,
+    pc: &PredictConfig,
+    device: &Device,
+) -> Result<Option<f64>, ModelError> {
+    let gws: Vec<GraphWindow<'_>> = windows
+        .iter()
+        .map(|w| GraphWindow::new(w, recs, protocol, protocol.len(), 0.0))
+        .collect::<Result<_, _>>()?;
+    let order: Vec<usize> = (0..gws.len()).collect();
+    let batches = plan_batches(&order, |i| gws[i].agents(), pc.batch_size, pc.max_pairs);
+    let (mut total, mut count) = (0.0, 0.0);
+    for idx in batches {
+        let group: Vec<GraphWindow<'_>> = idx.iter().map(|&i| gws[i].clone()).collect();
+        let data = batch_data(
+            &group,
+            model.uses_obstacles(),
+            cfg.lambda_m,
+            protocol,
+            protocol.len(),
+            true,
+        );
+        let batch = Batch::new(&data, device);
+        let out = model.forward(&batch, protocol.pred, device);
+        let n_agents: f64 = data.agent_mask.iter().map(|&m| m as f64).sum();
+        let mask = Tensor::<1>::from_data(
+            TensorData::new(data.agent_mask.clone(), [data.agent_mask.len()]),
+            device,
+        );
+        let Some(target) = batch.target.clone() else {
+            continue;
+        };
+        let l: f32 = gaussian_nll(out, target, mask).into_scalar();
+        total += l as f64 * n_agents;
+        count += n_agents;
+    }
+    Ok((count > 0.0).then(|| total / count))
+}

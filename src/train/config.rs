@@ -1,0 +1,124 @@
+//! Training settings and the three presets.
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::{ForecasterConfig, ModelError, ModelName};
+
+/// A named set of training settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Preset {
+    /// The paper's sizes: LSTM 256, embeddings 64, batch 24, 100 epochs (a GPU or a long run).
+    Paper,
+    /// Sized so that the five-scene table for `hh` and `hho` trains on 2 CPU cores in about an
+    /// hour (see the README figures).
+    Default,
+    /// A minute or two: tests and CI.
+    Quick,
+}
+
+impl Preset {
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Paper => "paper",
+            Preset::Default => "default",
+            Preset::Quick => "quick",
+        }
+    }
+}
+
+/// Default human-obstacle threshold λ in metres.
+///
+/// The paper's λ = 0.5 is in normalised image units (pixel coordinates scaled to [0, 1]). With
+/// our world frames one normalised unit spans the camera's ground extent: about 7.6 m (hotel,
+/// short side) to 15.5 m (UCY) and 22 m (ETH), so the literal conversion gives 3.8–11 m, i.e. in
+/// the UCY and ETH scenes nearly every obstacle would be connected to nearly every pedestrian. We
+/// take 4 m, the lower end of the literal range (hotel), which keeps the edge meaning "an
+/// obstacle near enough to matter" as the paper intends. Chosen from the geometry alone, not
+/// tuned on any split.
+pub const DEFAULT_LAMBDA_M: f64 = 4.0;
+
+/// Everything a training run depends on besides the data (saved beside the checkpoints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainConfig {
+    pub preset: Preset,
+    pub model: ModelName,
+    pub forecaster: ForecasterConfig,
+    pub epochs: usize,
+    /// Windows per batch.
+    pub batch_size: usize,
+    /// Padded agent pairs `B·N²` per batch (bounds the memory of the spatial edges).
+    pub max_pairs: usize,
+    /// Adam learning rate.
+    pub lr: f64,
+    /// Adam ε (PyTorch's 1e-8, not burn's default 1e-5).
+    pub adam_epsilon: f32,
+    /// Gradient clipping by the global norm over all parameters (as the paper's code did).
+    pub clip_global_norm: f64,
+    /// Early stopping: epochs without a better validation ADE.
+    pub patience: usize,
+    /// Train on a random subset of this many windows per epoch (`None`: all).
+    pub train_windows_per_epoch: Option<usize>,
+    /// Validate on this many evenly spaced validation windows (`None`: all).
+    pub val_windows: Option<usize>,
+    /// Random rotation of every training window (augmentation).
+    pub rotate: bool,
+    /// Seed of the shuffling, rotations and weight initialisation.
+    pub seed: u64,
+}
+
+impl TrainConfig {
+    /// The preset's settings for a learned model.
+    pub fn preset(preset: Preset, model: ModelName) -> Result<TrainConfig, ModelError> {
+        let (aggregator, obstacles) = model.graph().ok_or(ModelError::NotLearned(model.name()))?;
+        let fc = |edge: usize, node: usize, embed: usize| ForecasterConfig {
+            aggregator,
+            obstacles,
+            lambda_m: DEFAULT_LAMBDA_M,
+            edge_hidden: edge,
+            node_hidden: node,
+            embed,
+            attention: embed,
+            prelu_alpha: 0.2,
+            seed: 42,
+        };
+        let base = |forecaster: ForecasterConfig| TrainConfig {
+            preset,
+            model,
+            forecaster,
+            epochs: 100,
+            batch_size: 24,
+            max_pairs: 1 << 20,
+            lr: 1e-3,
+            adam_epsilon: 1e-8,
+            clip_global_norm: 10.0,
+            patience: 100,
+            train_windows_per_epoch: None,
+            val_windows: None,
+            rotate: true,
+            seed: 42,
+        };
+        Ok(match preset {
+            Preset::Paper => base(fc(256, 256, 64)),
+            Preset::Default => TrainConfig {
+                epochs: 6,
+                batch_size: 16,
+                max_pairs: 16_384,
+                patience: 2,
+                train_windows_per_epoch: Some(1000),
+                val_windows: Some(200),
+                ..base(fc(32, 64, 16))
+            },
+            Preset::Quick => TrainConfig {
+                epochs: 2,
+                batch_size: 8,
+                max_pairs: 4096,
+                patience: 2,
+                train_windows_per_epoch: Some(96),
+                val_windows: Some(48),
+                ..base(fc(8, 16, 8))
+            },
+        })
+    }
+}

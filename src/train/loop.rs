@@ -1,0 +1,407 @@
+//! The training loop, written out by hand.
+//!
+//! Per epoch: a seeded shuffle of the training windows (optionally a subset), a random rotation
+//! per window, batches of similar-sized windows ([`plan_batches`]), the teacher-forced Gaussian
+//! NLL of the 12 predicted steps, backward, gradient clipping by the global norm over all
+//! parameters ([`clip_global_norm`]; burn's `GradientClippingConfig::Norm` clips each tensor on
+//! its own), an Adam step. Then the deterministic-rollout ADE on the validation windows, the
+//! best checkpoint kept, early stopping after `patience` epochs without improvement.
+//!
+//! Every random choice of epoch `e` comes from a ChaCha RNG seeded by `(seed, e)`, and the
+//! checkpoint holds the weights and the Adam state, so a resumed run ends with the same weights
+//! as an uninterrupted one.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Tensor, TensorData};
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::TrainError;
+use super::checkpoint::{self, EpochRecord, RunInfo, TrainState};
+use super::config::TrainConfig;
+use crate::data::{Protocol, Recording, Window};
+use crate::eval::metrics::{ade, fde};
+use crate::model::Forecaster;
+use crate::model::backend::{self, Device};
+use crate::model::batch::{Batch, GraphWindow, batch_data, plan_batches};
+use crate::model::forecaster::gaussian_nll;
+use crate::model::predict::{PredictConfig, predict};
+
+struct SquaredNorm<'a> {
+    grads: &'a GradientsParams,
+    total: Option<Tensor<1>>,
+}
+
+impl ModuleVisitor for SquaredNorm<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if let Some(g) = self.grads.get::<D>(param.id) {
+            let s = g.square().sum();
+            self.total = Some(match self.total.take() {
+                Some(t) => t + s,
+                None => s,
+            });
+        }
+    }
+}
+
+struct Scale<'a> {
+    grads: &'a mut GradientsParams,
+    factor: f64,
+}
+
+impl ModuleVisitor for Scale<'_> {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        if let Some(g) = self.grads.remove::<D>(param.id) {
+            self.grads
+                .register::<D>(param.id, g.mul_scalar(self.factor));
+        }
+    }
+}
+
+/// Scales all gradients of `module` by `max_norm / norm` when their global L2 norm (over every
+/// parameter together) exceeds `max_norm`, as PyTorch's `clip_grad_norm_`. Returns the norm
+/// before clipping.
+pub fn clip_global_norm<M: Module>(module: &M, grads: &mut GradientsParams, max_norm: f64) -> f64 {
+    let mut v = SquaredNorm { grads, total: None };
+    module.visit(&mut v);
+    let norm = v
+        .total
+        .map(|t| (t.into_scalar::<f32>() as f64).sqrt())
+        .unwrap_or(0.0);
+    if norm.is_finite() && norm > max_norm {
+        let mut s = Scale {
+            grads,
+            factor: max_norm / (norm + 1e-6),
+        };
+        module.visit(&mut s);
+    }
+    norm
+}
+
+/// Run-time options that are not part of the config.
+#[derive(Debug, Clone, Default)]
+pub struct TrainOptions {
+    /// Continue the run found in the output directory.
+    pub resume: bool,
+    /// Stop after this many epochs in total (as if interrupted; for tests of `--resume`).
+    pub stop_after_epochs: Option<usize>,
+    /// Show a progress bar (only honoured on a terminal).
+    pub progress: bool,
+    /// Dataset and scene, recorded in `run.json`.
+    pub dataset: String,
+    pub scene: String,
+}
+
+/// What a finished (or stopped) run produced.
+#[derive(Debug, Clone)]
+pub struct TrainOutcome {
+    pub run: PathBuf,
+    pub state: TrainState,
+    /// Training windows processed per second of training (excluding validation), this session.
+    pub windows_per_s: Option<f64>,
+    pub model: Forecaster,
+}
+
+fn validation_subset(n: usize, k: Option<usize>) -> Vec<usize> {
+    match k {
+        Some(k) if k < n => (0..k).map(|i| i * n / k).collect(),
+        _ => (0..n).collect(),
+    }
+}
+
+fn epoch_rng(seed: u64, epoch: usize) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ ((epoch as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
+}
+
+fn write_curve(run: &Path, history: &[EpochRecord]) -> Result<(), TrainError> {
+    let mut csv = String::from("epoch,train_nll,val_ade_m,val_fde_m,train_windows,seconds\n");
+    let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
+    for r in history {
+        csv += &format!(
+            "{},{:.6},{},{},{},{:.3}\n",
+            r.epoch,
+            r.train_nll,
+            o(r.val_ade_m),
+            o(r.val_fde_m),
+            r.train_windows,
+            r.seconds
+        );
+    }
+    let p = run.join("loss_curve.csv");
+    crate::fsutil::write_atomic(&p, csv.as_bytes()).map_err(|source| TrainError::Io {
+        path: p.display().to_string(),
+        source,
+    })?;
+    checkpoint::write_json(&run.join("loss_curve.json"), &history)
+}
+
+/// Deterministic-rollout ADE/FDE of `model` on `windows`.
+pub fn validate(
+    model: &Forecaster,
+    cfg: &TrainConfig,
+    recs: &[Recording],
+    windows: &[Window],
+    protocol: &Protocol,
+    device: &Device,
+) -> Result<(Option<f64>, Option<f64>), TrainError> {
+    if windows.is_empty() {
+        return Ok((None, None));
+    }
+    let pc = PredictConfig {
+        samples: 0,
+        batch_size: 64,
+        max_pairs: 4 * cfg.max_pairs,
+        ..PredictConfig::default()
+    };
+    let p = predict(model, &cfg.forecaster, recs, windows, protocol, &pc, device)?;
+    let (mut a, mut f, mut n) = (0.0, 0.0, 0usize);
+    for (w, wp) in windows.iter().zip(&p.windows) {
+        for (agent, m) in w.agents.iter().zip(&wp.mean) {
+            a += ade(m, agent.future(protocol));
+            f += fde(m, agent.future(protocol));
+            n += 1;
+        }
+    }
+    Ok(((n > 0).then(|| a / n as f64), (n > 0).then(|| f / n as f64)))
+}
+
+/// Trains `cfg.model` on the windows of `train` (validating on `val`) into `run`.
+pub fn train(
+    cfg: &TrainConfig,
+    train_recs: &[Recording],
+    val_recs: &[Recording],
+    run: &Path,
+    opts: &TrainOptions,
+) -> Result<TrainOutcome, TrainError> {
+    let protocol = Protocol::default();
+    let train_w = crate::data::windows_of(train_recs, &protocol);
+    let val_all = crate::data::windows_of(val_recs, &protocol);
+    if train_w.is_empty() {
+        return Err(TrainError::NoWindows);
+    }
+    // NaN or infinite input is refused here, before any training step.
+    for w in &train_w {
+        GraphWindow::new(w, train_recs, &protocol, protocol.len(), 0.0)?;
+    }
+    for w in &val_all {
+        GraphWindow::new(w, val_recs, &protocol, protocol.len(), 0.0)?;
+    }
+    let val_w: Vec<Window> = validation_subset(val_all.len(), cfg.val_windows)
+        .into_iter()
+        .map(|i| val_all[i].clone())
+        .collect();
+
+    let device = backend::train_device();
+    let infer = backend::device();
+    let info = RunInfo {
+        crowdbench_version: crate::VERSION.to_string(),
+        backend: backend::BACKEND.to_string(),
+        config: cfg.clone(),
+        data_digest: checkpoint::data_digest(train_recs, val_recs),
+        dataset: opts.dataset.clone(),
+        scene: opts.scene.clone(),
+    };
+    let info_path = run.join("run.json");
+    let mut optim: ModuleOptimizer = AdamConfig::new().with_epsilon(cfg.adam_epsilon).init();
+    let (mut model, mut state) = if info_path.is_file() {
+        if !opts.resume {
+            return Err(TrainError::Exists {
+                path: run.display().to_string(),
+            });
+        }
+        let old: RunInfo = checkpoint::read_json(&info_path)?;
+        if old.config != info.config {
+            return Err(TrainError::Mismatch {
+                path: run.display().to_string(),
+                what: "config",
+            });
+        }
+        if old.data_digest != info.data_digest {
+            return Err(TrainError::Mismatch {
+                path: run.display().to_string(),
+                what: "data (digest)",
+            });
+        }
+        match checkpoint::resolve(run, "last") {
+            Some(dir) => {
+                let model = checkpoint::load_model(&dir, cfg, &device)?;
+                optim = checkpoint::load_optimizer(&dir, optim)?;
+                let state: TrainState = checkpoint::read_json(&dir.join("state.json"))?;
+                (model, state)
+            }
+            None => (cfg.forecaster.init(&device), TrainState::default()),
+        }
+    } else {
+        std::fs::create_dir_all(run).map_err(|source| TrainError::Io {
+            path: run.display().to_string(),
+            source,
+        })?;
+        checkpoint::write_json(&info_path, &info)?;
+        (cfg.forecaster.init(&device), TrainState::default())
+    };
+
+    let show = opts.progress && std::io::stderr().is_terminal();
+    let (mut trained_windows, mut train_secs) = (0usize, 0.0f64);
+    let end = cfg.epochs.min(opts.stop_after_epochs.unwrap_or(usize::MAX));
+    while state.finished.is_none() && state.epochs_done < end {
+        let epoch = state.epochs_done;
+        let t0 = Instant::now();
+        let mut rng = epoch_rng(cfg.seed, epoch);
+        let mut order: Vec<usize> = (0..train_w.len()).collect();
+        order.shuffle(&mut rng);
+        if let Some(k) = cfg.train_windows_per_epoch {
+            order.truncate(k);
+        }
+        let angles: Vec<f64> = (0..train_w.len())
+            .map(|_| {
+                if cfg.rotate {
+                    rng.random_range(0.0..std::f64::consts::TAU)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let batches = plan_batches(
+            &order,
+            |i| train_w[i].agents.len(),
+            cfg.batch_size,
+            cfg.max_pairs,
+        );
+        let bar = show.then(|| {
+            let b = indicatif::ProgressBar::new(batches.len() as u64);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{prefix} [{bar:30}] {pos}/{len} batches {msg} ({elapsed})",
+            ) {
+                b.set_style(style);
+            }
+            b.set_prefix(format!(
+                "{} epoch {}/{}",
+                cfg.model.name(),
+                epoch + 1,
+                cfg.epochs
+            ));
+            b
+        });
+        let (mut loss_sum, mut loss_n) = (0.0f64, 0.0f64);
+        let mut windows_done = 0usize;
+        for (bi, idx) in batches.iter().enumerate() {
+            let gws: Vec<GraphWindow<'_>> = idx
+                .iter()
+                .map(|&i| {
+                    GraphWindow::new(
+                        &train_w[i],
+                        train_recs,
+                        &protocol,
+                        protocol.len(),
+                        angles[i],
+                    )
+                })
+                .collect::<Result<_, _>>()?;
+            let data = batch_data(
+                &gws,
+                cfg.forecaster.obstacles,
+                cfg.forecaster.lambda_m,
+                &protocol,
+                protocol.len(),
+                true,
+            );
+            let batch = Batch::new(&data, &device);
+            let Some(target) = batch.target.clone() else {
+                continue;
+            };
+            let mask = Tensor::<1>::from_data(
+                TensorData::new(data.agent_mask.clone(), [data.agent_mask.len()]),
+                &device,
+            );
+            let out = model.forward(&batch, protocol.pred, &device);
+            let loss = gaussian_nll(out, target, mask);
+            let value: f32 = loss.clone().into_scalar();
+            if !value.is_finite() {
+                if let Some(b) = &bar {
+                    b.abandon();
+                }
+                let kept = checkpoint::resolve(run, "last")
+                    .map(|d| d.display().to_string())
+                    .unwrap_or_else(|| "(none: no epoch had finished)".into());
+                return Err(TrainError::NonFiniteLoss {
+                    epoch: epoch + 1,
+                    batch: bi + 1,
+                    value,
+                    kept,
+                });
+            }
+            let grads = loss.backward();
+            let mut gp = GradientsParams::from_grads(grads, &model);
+            clip_global_norm(&model, &mut gp, cfg.clip_global_norm);
+            model = optim.step(cfg.lr, model, gp);
+            let agents: f64 = data.agent_mask.iter().map(|&m| m as f64).sum();
+            loss_sum += value as f64 * agents;
+            loss_n += agents;
+            windows_done += idx.len();
+            if let Some(b) = &bar {
+                b.set_message(format!("NLL {:.3}", loss_sum / loss_n.max(1.0)));
+                b.inc(1);
+            }
+        }
+        let train_time = t0.elapsed().as_secs_f64();
+        trained_windows += windows_done;
+        train_secs += train_time;
+        let (val_ade, val_fde) =
+            validate(&model.valid(), cfg, val_recs, &val_w, &protocol, &infer)?;
+        if let Some(b) = &bar {
+            b.finish_with_message(format!(
+                "NLL {:.3} val ADE {}",
+                loss_sum / loss_n.max(1.0),
+                val_ade
+                    .map(|v| format!("{v:.3} m"))
+                    .unwrap_or_else(|| "-".into())
+            ));
+        }
+        state.history.push(EpochRecord {
+            epoch: epoch + 1,
+            train_nll: loss_sum / loss_n.max(1.0),
+            val_ade_m: val_ade,
+            val_fde_m: val_fde,
+            train_windows: windows_done,
+            seconds: t0.elapsed().as_secs_f64(),
+        });
+        state.epochs_done = epoch + 1;
+        let better = match (val_ade, state.best_val_ade_m) {
+            (Some(v), Some(b)) => v < b,
+            (Some(_), None) => true,
+            (None, _) => state.best_epoch.is_none(),
+        };
+        if better {
+            state.best_epoch = Some(epoch + 1);
+            state.best_val_ade_m = val_ade;
+            state.epochs_since_best = 0;
+        } else {
+            state.epochs_since_best += 1;
+        }
+        if state.epochs_since_best >= cfg.patience {
+            state.finished = Some(format!(
+                "early stop: no better validation ADE for {} epochs",
+                cfg.patience
+            ));
+        } else if state.epochs_done >= cfg.epochs {
+            state.finished = Some(format!("all {} epochs", cfg.epochs));
+        }
+        if better {
+            checkpoint::save(run, "best", &model, None, &state)?;
+        }
+        checkpoint::save(run, "last", &model, Some(&optim), &state)?;
+        write_curve(run, &state.history)?;
+    }
+    Ok(TrainOutcome {
+        run: run.to_path_buf(),
+        state,
+        windows_per_s: (train_secs > 0.0).then(|| trained_windows as f64 / train_secs),
+        model,
+    })
+}

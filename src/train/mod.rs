@@ -1,0 +1,51 @@
+//! Training the graph forecasters (stage: train/val `Window`s → checkpoint directory).
+//!
+//! `config` holds the settings and presets, `loop` the hand-written loop (teacher-forced
+//! Gaussian NLL, Adam, global-norm clipping, rotation augmentation, validation ADE each epoch,
+//! best checkpoint, early stopping, resume), `checkpoint` the directory layout.
+
+pub mod checkpoint;
+pub mod config;
+pub mod r#loop;
+
+pub use checkpoint::{EpochRecord, RunInfo, TrainState, open_run};
+pub use config::{Preset, TrainConfig};
+pub use r#loop::{TrainOptions, TrainOutcome, clip_global_norm, train};
+
+/// Errors of training and checkpoint handling.
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Record { path: String, message: String },
+    #[error(
+        "{path}: no checkpoint there; expected a directory `bench train` wrote (run.json, best/ or last/)"
+    )]
+    NoCheckpoint { path: String },
+    #[error(
+        "{path}: a training run is already there; pass --resume to continue it, or choose another --out"
+    )]
+    Exists { path: String },
+    #[error(
+        "{path}: cannot resume: the run was started with a different {what}; expected the same config and data"
+    )]
+    Mismatch { path: String, what: &'static str },
+    #[error(
+        "training stopped: the loss became {value} at epoch {epoch}, batch {batch}; the last good checkpoint is kept in {kept}"
+    )]
+    NonFiniteLoss {
+        epoch: usize,
+        batch: usize,
+        value: f32,
+        kept: String,
+    },
+    #[error("no training windows: the train split has no window with at least 2 pedestrians")]
+    NoWindows,
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+}

@@ -1,0 +1,172 @@
+//! Training: the loss falls on one batch, runs are bit-identical, resume equals an uninterrupted
+//! run, NaN input is refused before training.
+
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::{Tensor, TensorData};
+use crowdbench::data::{Protocol, Recording, windows_of};
+use crowdbench::model::batch::{Batch, GraphWindow, batch_data};
+use crowdbench::model::forecaster::gaussian_nll;
+use crowdbench::model::{ModelName, backend};
+use crowdbench::train::{Preset, TrainConfig, TrainError, TrainOptions, clip_global_norm, train};
+
+use crate::util::synthetic_recording;
+
+fn tiny_config(model: ModelName) -> TrainConfig {
+    let mut cfg = TrainConfig::preset(Preset::Quick, model).expect("learned");
+    cfg.epochs = 2;
+    cfg.train_windows_per_epoch = Some(12);
+    cfg.val_windows = Some(4);
+    cfg.batch_size = 4;
+    cfg
+}
+
+fn data() -> (Vec<Recording>, Vec<Recording>) {
+    (
+        vec![synthetic_recording("a_train", 10, 40, 1)],
+        vec![synthetic_recording("a_val", 6, 30, 2)],
+    )
+}
+
+#[test]
+fn loss_falls_on_one_tiny_batch_with_hidden_8() {
+    let dev = backend::train_device();
+    let p = Protocol::default();
+    let recs = vec![synthetic_recording("one", 6, 30, 3)];
+    let windows = windows_of(&recs, &p);
+    assert!(windows.len() >= 2, "{} windows", windows.len());
+    let gws: Vec<_> = windows[..2]
+        .iter()
+        .map(|w| GraphWindow::new(w, &recs, &p, p.len(), 0.0).expect("finite"))
+        .collect();
+    let data = batch_data(&gws, true, 4.0, &p, p.len(), true);
+    let cfg = tiny_config(ModelName::Hho);
+    assert_eq!(cfg.forecaster.edge_hidden, 8);
+    let mut model = cfg.forecaster.init(&dev);
+    let mut optim = AdamConfig::new().with_epsilon(1e-8).init();
+    let batch = Batch::new(&data, &dev);
+    let target = batch.target.clone().expect("target");
+    let mask = Tensor::<1>::from_data(
+        TensorData::new(data.agent_mask.clone(), [data.agent_mask.len()]),
+        &dev,
+    );
+    let mut losses = Vec::new();
+    for _ in 0..40 {
+        let out = model.forward(&batch, p.pred, &dev);
+        let loss = gaussian_nll(out, target.clone(), mask.clone());
+        losses.push(loss.clone().into_scalar::<f32>());
+        let mut g = GradientsParams::from_grads(loss.backward(), &model);
+        clip_global_norm(&model, &mut g, 10.0);
+        model = optim.step(1e-2, model, g);
+    }
+    let (first, last) = (losses[0], losses[losses.len() - 1]);
+    println!("loss {first} → {last}");
+    assert!(last < first - 1.0, "loss did not fall: {losses:?}");
+}
+
+struct Collect(Vec<f32>);
+
+impl ModuleVisitor for Collect {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        self.0
+            .extend(param.val().try_into_vec_as::<f32>().expect("readable"));
+    }
+}
+
+/// Every weight of the run's last checkpoint, in module order (bit patterns).
+fn weights(run: &std::path::Path) -> Vec<u32> {
+    let info: crowdbench::train::RunInfo =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).expect("run.json"))
+            .expect("json");
+    let m = crowdbench::train::checkpoint::load_model(
+        &run.join("last"),
+        &info.config,
+        &backend::device(),
+    )
+    .expect("load");
+    let mut c = Collect(Vec::new());
+    m.visit(&mut c);
+    c.0.into_iter().map(f32::to_bits).collect()
+}
+
+#[test]
+fn same_seed_gives_bit_identical_weights_and_resume_equals_uninterrupted() {
+    let (tr, va) = data();
+    let cfg = tiny_config(ModelName::Hho);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let opts = TrainOptions::default();
+    let a = dir.path().join("a");
+    let b = dir.path().join("b");
+    let c = dir.path().join("c");
+    let oa = train(&cfg, &tr, &va, &a, &opts).expect("train a");
+    train(&cfg, &tr, &va, &b, &opts).expect("train b");
+    assert_eq!(oa.state.epochs_done, 2);
+    assert_eq!(
+        weights(&a),
+        weights(&b),
+        "same seed, same machine: same bytes"
+    );
+    // Interrupted after one epoch, then resumed.
+    let stop = TrainOptions {
+        stop_after_epochs: Some(1),
+        ..TrainOptions::default()
+    };
+    let oc = train(&cfg, &tr, &va, &c, &stop).expect("train c, 1 epoch");
+    assert_eq!(oc.state.epochs_done, 1);
+    assert_ne!(weights(&a), weights(&c));
+    let again = train(&cfg, &tr, &va, &c, &opts);
+    assert!(
+        matches!(again, Err(TrainError::Exists { .. })),
+        "needs --resume"
+    );
+    let resume = TrainOptions {
+        resume: true,
+        ..TrainOptions::default()
+    };
+    let oc = train(&cfg, &tr, &va, &c, &resume).expect("resume c");
+    assert_eq!(oc.state.epochs_done, 2);
+    // The loss curve continues as in the uninterrupted run (the first epoch went through JSON).
+    assert_eq!(oc.state.history.len(), oa.state.history.len());
+    for (x, y) in oa.state.history.iter().zip(&oc.state.history) {
+        assert_eq!(x.epoch, y.epoch);
+        assert!((x.train_nll - y.train_nll).abs() < 1e-9, "{x:?} vs {y:?}");
+        assert!((x.val_ade_m.unwrap_or(0.0) - y.val_ade_m.unwrap_or(0.0)).abs() < 1e-9);
+    }
+    assert_eq!(
+        weights(&a),
+        weights(&c),
+        "resumed run ends with the same weights"
+    );
+    assert!(a.join("loss_curve.csv").is_file() && a.join("best").join("model.bpk").is_file());
+    // A different config does not resume.
+    let mut other = cfg.clone();
+    other.lr = 2e-3;
+    let err = train(&other, &tr, &va, &c, &resume).expect_err("mismatch");
+    assert!(matches!(err, TrainError::Mismatch { .. }), "{err}");
+    // The checkpoint loads back into the same module.
+    let (_, m) = crowdbench::train::open_run(&a, &backend::device()).expect("open");
+    assert!(m.num_params() > 0);
+}
+
+#[test]
+fn nan_in_training_data_is_refused_before_training() {
+    let (mut tr, va) = data();
+    let row = tr[0]
+        .rows
+        .iter_mut()
+        .find(|r| r.ped == 0 && r.frame == 50)
+        .expect("row");
+    row.x = f64::NAN;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = dir.path().join("run");
+    let err = train(
+        &tiny_config(ModelName::Hh),
+        &tr,
+        &va,
+        &run,
+        &TrainOptions::default(),
+    )
+    .expect_err("NaN refused");
+    assert!(err.to_string().contains("not finite"), "{err}");
+    assert!(!run.exists(), "nothing written");
+}
