@@ -170,3 +170,26 @@ fn nan_in_training_data_is_refused_before_training() {
     assert!(err.to_string().contains("not finite"), "{err}");
     assert!(!run.exists(), "nothing written");
 }
+
+#[test]
+fn cli_refuses_a_learned_model_without_checkpoint_with_exit_2() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bench"))
+        .args(["eval", "--model", "hho"])
+        .output()
+        .expect("run bench");
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("needs a checkpoint"), "{err}");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_bench"))
+        .args(["eval", "--model", "hho", "--checkpoint"])
+        .arg(dir.path())
+        .output()
+        .expect("run bench");
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -8,8 +8,12 @@ use clap::Args;
 use serde_json::json;
 
 use crate::data::{Dataset, Part, windows_of};
+use crate::data::{Protocol, Recording, Window};
+use crate::eval::WindowPrediction;
 use crate::eval::{MetricConfig, ScoreRow, average_row, score, trajnet::trajnet_ndjson};
-use crate::model::{ModelName, predict_baseline};
+use crate::model::predict::{PredictConfig, nll, predict};
+use crate::model::{Forecaster, ModelError, ModelName, backend, predict_baseline};
+use crate::train::{RunInfo, open_run};
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
@@ -28,6 +32,13 @@ pub struct EvalArgs {
     /// Body radius of the swept disc for obstacle collisions, metres.
     #[arg(long, default_value_t = 0.2)]
     pub body_radius_m: f64,
+    /// Run directory of a learned model (`bench train --out`); evaluates its best checkpoint on
+    /// the scene it was trained for.
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    /// Seed of the sampled rollouts of a learned model.
+    #[arg(long, default_value_t = 0)]
+    pub sample_seed: u64,
     /// Write the result as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -67,6 +78,80 @@ pub fn protocol_json(cfg: &MetricConfig, dt_s: f64) -> serde_json::Value {
     })
 }
 
+/// Sampled rollouts per agent for the paper's protocol, and the best-of-K set.
+pub const PAPER_SAMPLES: usize = 30;
+pub const BEST_OF: usize = 20;
+
+/// Extra metrics of a row, by name.
+pub type Extras = Vec<(String, Option<f64>)>;
+
+/// Predictions of any model for one scene's windows, plus the learned models' extra metrics
+/// (paper protocol: mean ADE/FDE over 30 sampled rollouts; teacher-forced NLL).
+pub fn predict_any(
+    model: ModelName,
+    learned: Option<&(RunInfo, Forecaster)>,
+    recs: &[Recording],
+    windows: &[Window],
+    protocol: &Protocol,
+    sample_seed: u64,
+) -> anyhow::Result<(Vec<WindowPrediction>, Extras)> {
+    let Some((info, fm)) = learned else {
+        return Ok((
+            predict_baseline(model, recs, windows, protocol)?,
+            Vec::new(),
+        ));
+    };
+    let device = backend::device();
+    let pc = PredictConfig {
+        samples: PAPER_SAMPLES,
+        best_of: BEST_OF,
+        seed: sample_seed,
+        ..PredictConfig::default()
+    };
+    let fc = &info.config.forecaster;
+    let p = predict(fm, fc, recs, windows, protocol, &pc, &device)?;
+    let nll = nll(fm, fc, recs, windows, protocol, &pc, &device)?;
+    Ok((
+        p.windows,
+        vec![
+            ("paper_ade_m".into(), p.paper_ade_m),
+            ("paper_fde_m".into(), p.paper_fde_m),
+            ("paper_samples".into(), Some(p.samples as f64)),
+            ("nll_nats".into(), nll),
+        ],
+    ))
+}
+
+/// Opens the checkpoint of a learned model (or refuses the flag for a baseline).
+pub fn open_learned(
+    model: ModelName,
+    checkpoint: Option<&std::path::Path>,
+) -> anyhow::Result<Option<(RunInfo, Forecaster)>> {
+    match (checkpoint, model.is_learned()) {
+        (Some(dir), true) => {
+            let (info, fm) = open_run(dir, &backend::device())
+                .with_context(|| format!("opening checkpoint {}", dir.display()))?;
+            if info.config.model != model {
+                return Err(super::UsageError(format!(
+                    "--checkpoint {}: found a `{}` run, expected `{}`",
+                    dir.display(),
+                    info.config.model.name(),
+                    model.name()
+                ))
+                .into());
+            }
+            Ok(Some((info, fm)))
+        }
+        (None, true) => Err(ModelError::Learned(model.name()).into()),
+        (Some(_), false) => Err(super::UsageError(format!(
+            "--checkpoint: `{}` is not a learned model",
+            model.name()
+        ))
+        .into()),
+        (None, false) => Ok(None),
+    }
+}
+
 pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     if !(a.body_radius_m.is_finite() && a.body_radius_m >= 0.0) {
         return Err(super::UsageError(format!(
@@ -75,13 +160,25 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         ))
         .into());
     }
+    let learned = open_learned(a.model, a.checkpoint.as_deref())?;
     let ds = Dataset::open(&a.dataset)?;
-    let scenes = match &a.scene {
-        Some(s) => {
+    let scenes = match (&a.scene, &learned) {
+        (Some(s), Some((info, _))) if *s != info.scene => {
+            return Err(super::UsageError(format!(
+                "--scene {s}: the checkpoint was trained on the `{}` split; its test scene is the only one it may be scored on",
+                info.scene
+            ))
+            .into());
+        }
+        (None, Some((info, _))) => {
+            ds.scene(&info.scene)?;
+            vec![info.scene.clone()]
+        }
+        (Some(s), _) => {
             ds.scene(s)?;
             vec![s.clone()]
         }
-        None => ds.scenes(),
+        (None, None) => ds.scenes(),
     };
     let cfg = MetricConfig {
         body_radius_m: a.body_radius_m,
@@ -92,9 +189,18 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     for scene in &scenes {
         let recs = ds.load(scene, a.split)?;
         let windows = windows_of(&recs, &cfg.protocol);
-        let preds = predict_baseline(a.model, &recs, &windows, &cfg.protocol)?;
+        let (preds, extra) = predict_any(
+            a.model,
+            learned.as_ref(),
+            &recs,
+            &windows,
+            &cfg.protocol,
+            a.sample_seed,
+        )?;
         let tally = score(&recs, &windows, &preds, &cfg);
-        rows.push(tally.row(&ds.card.name, scene, a.split.name(), a.model.name()));
+        let mut row = tally.row(&ds.card.name, scene, a.split.name(), a.model.name());
+        row.extra.extend(extra);
+        rows.push(row);
         if let Some(dir) = &a.predictions {
             for (i, rec) in recs.iter().enumerate() {
                 let pairs: Vec<_> = windows
@@ -121,6 +227,30 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         rows.push(avg);
     }
     print!("{}", super::table::format_rows(&rows));
+    for r in rows.iter().filter(|r| !r.extra.is_empty()) {
+        let g = |k: &str| {
+            r.extra
+                .get(k)
+                .copied()
+                .flatten()
+                .map(|v| format!("{v:.3}"))
+                .unwrap_or_else(|| "-".into())
+        };
+        println!(
+            "{} {}: paper protocol (mean over {} sampled rollouts) ADE {} m FDE {} m; NLL {} nats/step",
+            r.model,
+            r.scene,
+            r.extra
+                .get("paper_samples")
+                .copied()
+                .flatten()
+                .map(|v| format!("{v:.0}"))
+                .unwrap_or_else(|| "-".into()),
+            g("paper_ade_m"),
+            g("paper_fde_m"),
+            g("nll_nats")
+        );
+    }
     if let Some(path) = &a.json {
         let doc = json!({
             "crowdbench_version": crate::VERSION,

@@ -3,6 +3,8 @@
 pub mod eval;
 pub mod obstacles;
 pub mod table;
+pub mod table_cmd;
+pub mod train;
 
 use std::process::ExitCode;
 
@@ -22,6 +24,10 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Measure how well a dataset's obstacles fit its ground-truth tracks.
     Obstacles(obstacles::ObstaclesArgs),
+    /// Train a learned model (srnn, social_attention, hh, hho) on a scene's leave-one-out split.
+    Train(train::TrainArgs),
+    /// Train what is missing and write the paper's Table 1 for our runs (Markdown and JSON).
+    Table(table_cmd::TableArgs),
 }
 
 /// Runs a parsed command line.
@@ -29,6 +35,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Eval(a) => eval::run(a),
         Command::Obstacles(a) => obstacles::run(a),
+        Command::Train(a) => train::run(a),
+        Command::Table(a) => table_cmd::run(a),
     }
 }
 
@@ -41,6 +49,8 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
             || c.is::<crate::error::InvalidFile>()
             || c.is::<UsageError>()
             || c.is::<crate::model::ModelError>()
+            || c.downcast_ref::<crate::train::TrainError>()
+                .is_some_and(crate::train::TrainError::is_bad_input)
     });
     if bad_input { 2 } else { 1 }
 }

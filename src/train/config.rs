@@ -101,12 +101,15 @@ impl TrainConfig {
         };
         Ok(match preset {
             Preset::Paper => base(fc(256, 256, 64)),
+            // Small batches: on 2 cores the number of Adam steps, not the batch, limits what an
+            // hour buys (one epoch of 1000 windows at batch 4 reached a validation ADE of 0.78 m
+            // on the hotel split, at batch 16 1.60 m, at the same windows/s).
             Preset::Default => TrainConfig {
-                epochs: 6,
-                batch_size: 16,
+                epochs: 4,
+                batch_size: 4,
                 max_pairs: 16_384,
                 patience: 2,
-                train_windows_per_epoch: Some(1000),
+                train_windows_per_epoch: Some(1200),
                 val_windows: Some(200),
                 ..base(fc(32, 64, 16))
             },

@@ -49,3 +49,17 @@ pub enum TrainError {
     #[error(transparent)]
     Model(#[from] crate::model::ModelError),
 }
+
+impl TrainError {
+    /// Whether the error is the user's input (exit code 2) rather than a failure of the run.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            TrainError::NoCheckpoint { .. }
+                | TrainError::Exists { .. }
+                | TrainError::Mismatch { .. }
+                | TrainError::NoWindows
+                | TrainError::Model(crate::model::ModelError::NonFinite { .. })
+        )
+    }
+}

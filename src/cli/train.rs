@@ -1,0 +1,125 @@
+//! `bench train`: train a learned model on a scene's leave-one-out train split.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+
+use crate::data::{Dataset, Part};
+use crate::model::ModelName;
+use crate::train::{Preset, TrainConfig, TrainOptions, TrainOutcome, train};
+
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Dataset name under datasets/ (eth_ucy) or a dataset directory (synthetic ones included).
+    #[arg(long, default_value = "eth_ucy")]
+    pub dataset: String,
+    /// The scene whose leave-one-out split to train on (its test part is never read).
+    #[arg(long)]
+    pub scene: String,
+    /// Learned model: srnn, social_attention, hh or hho.
+    #[arg(long, value_enum)]
+    pub model: ModelName,
+    /// Training preset.
+    #[arg(long, value_enum, default_value = "default")]
+    pub preset: Preset,
+    /// Run directory (default: runs/<dataset>/<scene>/<model>_<preset>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Continue the run in the output directory (ends with the same weights as an
+    /// uninterrupted run).
+    #[arg(long)]
+    pub resume: bool,
+    /// Override the preset's number of epochs.
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    /// Override the preset's windows per batch.
+    #[arg(long)]
+    pub batch_size: Option<usize>,
+    /// Override the preset's training windows per epoch (0: all).
+    #[arg(long)]
+    pub train_windows: Option<usize>,
+}
+
+/// The run directory of a (dataset, scene, model, preset) under `root` (`runs` by default).
+pub fn run_dir(
+    root: &Path,
+    dataset: &str,
+    scene: &str,
+    model: ModelName,
+    preset: Preset,
+) -> PathBuf {
+    root.join(dataset)
+        .join(scene)
+        .join(format!("{}_{}", model.name(), preset.name()))
+}
+
+/// Trains (or resumes) one run and prints a summary line to stderr.
+pub fn train_scene(
+    ds: &Dataset,
+    scene: &str,
+    cfg: &TrainConfig,
+    out: &Path,
+    resume: bool,
+) -> anyhow::Result<TrainOutcome> {
+    let train_recs = ds.load(scene, Part::Train)?;
+    let val_recs = ds.load(scene, Part::Val)?;
+    let opts = TrainOptions {
+        resume,
+        stop_after_epochs: None,
+        progress: true,
+        dataset: ds.card.name.clone(),
+        scene: scene.to_string(),
+    };
+    let t0 = Instant::now();
+    let outcome = train(cfg, &train_recs, &val_recs, out, &opts)
+        .with_context(|| format!("training {} on {scene}", cfg.model.name()))?;
+    let s = &outcome.state;
+    eprintln!(
+        "{} {scene}: {} epochs ({}), best epoch {} val ADE {}, {} windows/s, {:.1} s; run in {}",
+        cfg.model.name(),
+        s.epochs_done,
+        s.finished.as_deref().unwrap_or("not finished"),
+        s.best_epoch
+            .map(|e| e.to_string())
+            .unwrap_or_else(|| "-".into()),
+        s.best_val_ade_m
+            .map(|v| format!("{v:.3} m"))
+            .unwrap_or_else(|| "-".into()),
+        outcome
+            .windows_per_s
+            .map(|v| format!("{v:.1}"))
+            .unwrap_or_else(|| "-".into()),
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    );
+    Ok(outcome)
+}
+
+pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
+    let ds = Dataset::open(&a.dataset)?;
+    ds.scene(&a.scene)?;
+    let mut cfg = TrainConfig::preset(a.preset, a.model)?;
+    if let Some(e) = a.epochs {
+        cfg.epochs = e;
+    }
+    if let Some(b) = a.batch_size {
+        cfg.batch_size = b.max(1);
+    }
+    if let Some(w) = a.train_windows {
+        cfg.train_windows_per_epoch = (w > 0).then_some(w);
+    }
+    let out = a.out.clone().unwrap_or_else(|| {
+        run_dir(
+            Path::new("runs"),
+            &ds.card.name,
+            &a.scene,
+            a.model,
+            a.preset,
+        )
+    });
+    train_scene(&ds, &a.scene, &cfg, &out, a.resume)?;
+    Ok(ExitCode::SUCCESS)
+}
