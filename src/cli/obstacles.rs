@@ -3,6 +3,7 @@
 
 use std::process::ExitCode;
 
+use anyhow::Context;
 use clap::Args;
 
 use crate::data::{Dataset, Part, obstacle_fit::obstacle_fit};
@@ -15,6 +16,9 @@ pub struct ObstaclesArgs {
     /// Only this scene.
     #[arg(long)]
     pub scene: Option<String>,
+    /// Write the measured figures into each scene's `obstacle_fit` in the dataset card.
+    #[arg(long)]
+    pub update_card: bool,
 }
 
 pub fn run(a: ObstaclesArgs) -> anyhow::Result<ExitCode> {
@@ -27,9 +31,23 @@ pub fn run(a: ObstaclesArgs) -> anyhow::Result<ExitCode> {
         "{:<8} {:>9} {:>8} {:>9} {:>8} {:>9}  inside by obstacle",
         "scene", "positions", "inside", "inside %", "steps", "crossing %"
     );
+    let card_path = ds.root.join("dataset.json");
+    let mut card: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(&card_path)
+            .with_context(|| format!("reading {}", card_path.display()))?,
+    )?;
     for scene in scenes {
         let recs = ds.load(&scene, Part::Test)?;
         let fit = obstacle_fit(&recs);
+        card["scenes"][&scene]["obstacle_fit"] = serde_json::json!({
+            "rule": "share of the test recordings' ground-truth positions strictly inside a solid obstacle, and of their steps crossing a wall line (measured by `bench obstacles`)",
+            "positions": fit.positions,
+            "positions_inside": fit.positions_inside,
+            "inside_pct": fit.inside_pct,
+            "steps": fit.steps,
+            "steps_crossing_walls": fit.steps_crossing_walls,
+            "wall_crossing_pct": fit.wall_crossing_pct,
+        });
         println!(
             "{:<8} {:>9} {:>8} {:>9.3} {:>8} {:>9.3}  {:?}",
             scene,
@@ -40,6 +58,12 @@ pub fn run(a: ObstaclesArgs) -> anyhow::Result<ExitCode> {
             fit.wall_crossing_pct,
             fit.inside_by_obstacle
         );
+    }
+    if a.update_card {
+        let text = serde_json::to_string_pretty(&card)? + "\n";
+        crate::fsutil::write_atomic(&card_path, text.as_bytes())
+            .with_context(|| format!("writing {}", card_path.display()))?;
+        eprintln!("wrote the figures into {}", card_path.display());
     }
     Ok(ExitCode::SUCCESS)
 }

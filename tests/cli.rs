@@ -1,0 +1,218 @@
+//! The `bench` command line as a user runs it.
+
+use std::path::Path;
+
+use crate::util::{bench, root, stderr, stdout};
+
+#[test]
+fn help_lists_the_commands() {
+    let o = bench(&root(), &["--help"]);
+    assert!(o.status.success());
+    let s = stdout(&o);
+    assert!(s.contains("eval") && s.contains("obstacles"), "{s}");
+}
+
+#[test]
+fn unknown_model_is_usage_error() {
+    let o = bench(&root(), &["eval", "--model", "nope"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nope"));
+}
+
+#[test]
+fn missing_dataset_exits_2_and_names_the_paths() {
+    let o = bench(
+        &root(),
+        &["eval", "--dataset", "no_such_dataset", "--model", "cvm"],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("no_such_dataset/dataset.json"), "{e}");
+}
+
+#[test]
+fn unknown_scene_exits_2_and_lists_scenes() {
+    let o = bench(&root(), &["eval", "--model", "cvm", "--scene", "paris"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("no scene `paris`") && e.contains("hotel"), "{e}");
+}
+
+/// A small dataset directory: the card, one scene with one test file, one obstacle file.
+fn tiny_dataset(dir: &Path, trajectories: &str) {
+    std::fs::create_dir_all(dir.join("splits/s/test")).unwrap();
+    std::fs::create_dir_all(dir.join("obstacles")).unwrap();
+    std::fs::write(
+        dir.join("dataset.json"),
+        r#"{"name": "tiny",
+            "format": {"columns": "frame_id ped_id x y", "separator": "tab", "frame_step": 10, "dt_s": 0.4, "units": "metres"},
+            "scenes": {"s": {"camera": "c", "test": ["rec"]}},
+            "cameras": {"c": {"obstacles": "obstacles/c.json"}},
+            "recordings": {"rec": {"camera": "c"}}}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("obstacles/c.json"),
+        r#"{"obstacles": [{"kind": "lamp_post", "center": [50, 50], "radius_m": 0.15}]}"#,
+    )
+    .unwrap();
+    std::fs::write(dir.join("splits/s/test/rec.txt"), trajectories).unwrap();
+}
+
+fn two_walkers() -> String {
+    let mut s = String::new();
+    for t in 0..21 {
+        s += &format!("{}\t1\t{}\t0.0\n", t * 10, t as f64 * 0.5);
+        s += &format!("{}\t2.0\t{}\t5.0\n", t * 10, 10.0 - t as f64 * 0.4);
+    }
+    s
+}
+
+#[test]
+fn eval_on_a_dataset_directory_writes_json() {
+    let dir = tempfile::tempdir().unwrap();
+    tiny_dataset(dir.path(), &two_walkers());
+    let json = dir.path().join("out/result.json");
+    let o = bench(
+        dir.path(),
+        &[
+            "eval",
+            "--dataset",
+            ".",
+            "--model",
+            "cvm",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["crowdbench_version"], "0.1.0");
+    assert_eq!(v["protocol"]["window_rule"], "sgan");
+    assert_eq!(v["protocol"]["best_of_rule"], "per_agent");
+    assert_eq!(v["protocol"]["obstacle_collision"]["body_radius_m"], 0.2);
+    let row = &v["rows"][0];
+    // 21 frames: windows starting at frames 0 and 10, both walkers counted in each.
+    assert_eq!(row["windows"], 2);
+    assert_eq!(row["agents"], 4);
+    let ade = row["ade_m"].as_f64().unwrap();
+    assert!(
+        ade.abs() < 1e-9,
+        "straight lines at constant speed: CVM is exact, got {ade}"
+    );
+    assert!(row["min_ade_m"].is_null() && row["k"].is_null());
+    // A single scene: no average row.
+    assert_eq!(v["rows"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn eval_output_is_deterministic() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.json");
+    let b = dir.path().join("b.json");
+    for p in [&a, &b] {
+        let o = bench(
+            &root(),
+            &[
+                "eval",
+                "--model",
+                "linear",
+                "--scene",
+                "hotel",
+                "--json",
+                p.to_str().unwrap(),
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn corrupt_trajectory_file_exits_2_with_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = two_walkers();
+    text += "210\t1\t1.0\tnan\n";
+    tiny_dataset(dir.path(), &text);
+    let json = dir.path().join("never.json");
+    let o = bench(
+        dir.path(),
+        &[
+            "eval",
+            "--dataset",
+            ".",
+            "--model",
+            "cvm",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("rec.txt:43:") && e.contains("not finite"), "{e}");
+    assert!(!json.exists(), "nothing written on bad input");
+}
+
+#[test]
+fn bad_obstacle_file_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    tiny_dataset(dir.path(), &two_walkers());
+    std::fs::write(
+        dir.path().join("obstacles/c.json"),
+        r#"{"obstacles": [{"kind": "tree", "center": [1, 1], "radius_m": -1}]}"#,
+    )
+    .unwrap();
+    let o = bench(dir.path(), &["eval", "--dataset", ".", "--model", "cvm"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("c.json") && e.contains("obstacles[0].radius_m: found -1"),
+        "{e}"
+    );
+}
+
+#[test]
+fn predictions_are_trajnet_ndjson() {
+    let dir = tempfile::tempdir().unwrap();
+    tiny_dataset(dir.path(), &two_walkers());
+    let o = bench(
+        dir.path(),
+        &[
+            "eval",
+            "--dataset",
+            ".",
+            "--model",
+            "cvm",
+            "--predictions",
+            "pred",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let gt = std::fs::read_to_string(dir.path().join("pred/ground_truth/s/rec.ndjson")).unwrap();
+    let pr = std::fs::read_to_string(dir.path().join("pred/cvm/s/rec.ndjson")).unwrap();
+    let gt_rows: Vec<serde_json::Value> = gt
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let pr_rows: Vec<serde_json::Value> = pr
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    // 4 scenes (2 windows × 2 agents), then all 42 observations.
+    assert_eq!(
+        gt_rows.iter().filter(|r| r.get("scene").is_some()).count(),
+        4
+    );
+    assert_eq!(
+        gt_rows.iter().filter(|r| r.get("track").is_some()).count(),
+        42
+    );
+    assert_eq!(gt_rows[0]["scene"]["fps"], 2.5);
+    // Each scene: 12 predicted rows for the primary and 12 for the other agent.
+    let preds: Vec<&serde_json::Value> = pr_rows.iter().filter_map(|r| r.get("track")).collect();
+    assert_eq!(preds.len(), 4 * 24);
+    assert!(preds.iter().all(|t| t["prediction_number"] == 0));
+    assert_eq!(preds[0]["scene_id"], 0);
+    assert_eq!(preds[0]["f"], 80);
+}

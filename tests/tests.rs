@@ -1,0 +1,7 @@
+//! The integration tests, one module per pipeline stage (ripgrep's layout).
+
+mod cli;
+mod data;
+mod eval;
+mod geometry;
+mod util;
