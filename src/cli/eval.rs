@@ -121,6 +121,18 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         rows.push(avg);
     }
     print!("{}", super::table::format_rows(&rows));
+    println!(
+        "rules: SGAN windows (obs {}, pred {}, dt {} s); ADE/FDE in m, mean over agents; \
+         Col-I/Col-II as Trajnet++ (person radius {} m, inter_parts {}), % of agents; \
+         Obst: swept disc r {} m vs obstacles (parry2d), % of trajectories; GT = ground truth's own rate; \
+         average = unweighted mean of scenes",
+        cfg.protocol.obs,
+        cfg.protocol.pred,
+        ds.card.format.dt_s,
+        cfg.ped_collision.person_radius_m,
+        cfg.ped_collision.inter_parts,
+        cfg.body_radius_m
+    );
     if let Some(path) = &a.json {
         let doc = json!({
             "crowdbench_version": crate::VERSION,
