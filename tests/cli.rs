@@ -216,3 +216,28 @@ fn predictions_are_trajnet_ndjson() {
     assert_eq!(preds[0]["scene_id"], 0);
     assert_eq!(preds[0]["f"], 80);
 }
+
+/// The README's main job: the five scenes and their average, with the reference counts.
+#[test]
+fn main_job_prints_five_scenes_and_average() {
+    let o = bench(&root(), &["eval", "--dataset", "eth_ucy", "--model", "cvm"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    for (scene, windows, agents) in [
+        ("eth", 70, 181),
+        ("hotel", 301, 1053),
+        ("univ", 947, 24334),
+        ("zara1", 602, 2253),
+        ("zara2", 921, 5833),
+        ("average", 2841, 33654),
+    ] {
+        let line = s
+            .lines()
+            .find(|l| l.split_whitespace().nth(1) == Some(scene))
+            .unwrap_or_else(|| panic!("no {scene} row in\n{s}"));
+        let cells: Vec<&str> = line.split_whitespace().collect();
+        assert_eq!(cells[2], windows.to_string(), "{line}");
+        assert_eq!(cells[3], agents.to_string(), "{line}");
+    }
+    assert!(s.contains("Trajnet++"), "the rules are printed: {s}");
+}
