@@ -14,6 +14,30 @@ use sha2::{Digest, Sha256};
 use super::DataError;
 use super::recording::{Provenance, Recording, Row};
 
+/// Parses column `column` of `line` as a finite number; `expected` says what it should be.
+fn parse_number(
+    path: &Path,
+    line: usize,
+    column: usize,
+    text: &str,
+    what: &str,
+    expected: &str,
+) -> Result<f64, DataError> {
+    let problem = if let Ok(x) = text.parse::<f64>() {
+        if x.is_finite() {
+            return Ok(x);
+        }
+        "is not finite"
+    } else {
+        "is not a number"
+    };
+    Err(DataError::Parse {
+        path: path.display().to_string(),
+        line,
+        message: format!("column {column} ({what}): `{text}` {problem}; expected {expected}"),
+    })
+}
+
 fn parse_id(
     path: &Path,
     line: usize,
@@ -21,20 +45,16 @@ fn parse_id(
     text: &str,
     what: &str,
 ) -> Result<i64, DataError> {
-    let bad = |message: String| DataError::Parse {
-        path: path.display().to_string(),
-        line,
-        message,
-    };
-    let x: f64 = text.parse().map_err(|_| {
-        bad(format!(
-            "column {column} ({what}): `{text}` is not a number; expected a whole number such as 780 or 780.0"
-        ))
-    })?;
-    if !x.is_finite() || x.fract() != 0.0 || x.abs() > 9.0e15 {
-        return Err(bad(format!(
-            "column {column} ({what}): `{text}` is not a whole number; expected a whole number such as 780 or 780.0"
-        )));
+    const EXPECTED: &str = "a whole number such as 780 or 780.0";
+    let x = parse_number(path, line, column, text, what, EXPECTED)?;
+    if x.fract() != 0.0 || x.abs() > 9.0e15 {
+        return Err(DataError::Parse {
+            path: path.display().to_string(),
+            line,
+            message: format!(
+                "column {column} ({what}): `{text}` is not a whole number; expected {EXPECTED}"
+            ),
+        });
     }
     Ok(x as i64)
 }
@@ -46,22 +66,14 @@ fn parse_coord(
     text: &str,
     what: &str,
 ) -> Result<f64, DataError> {
-    let bad = |message: String| DataError::Parse {
-        path: path.display().to_string(),
+    parse_number(
+        path,
         line,
-        message,
-    };
-    let x: f64 = text.parse().map_err(|_| {
-        bad(format!(
-            "column {column} ({what}): `{text}` is not a number; expected a position in metres"
-        ))
-    })?;
-    if !x.is_finite() {
-        return Err(bad(format!(
-            "column {column} ({what}): `{text}` is not finite; expected a finite position in metres"
-        )));
-    }
-    Ok(x)
+        column,
+        text,
+        what,
+        "a finite position in metres",
+    )
 }
 
 /// Parses trajectory text. `path` is only used in error messages.

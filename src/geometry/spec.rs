@@ -188,6 +188,13 @@ fn forbid(at: &str, name: &str, present: bool, kind: ObstacleKind, problems: &mu
     }
 }
 
+/// Chain-shaped kinds (walls, polygons, shop entrances) take no centre, radius or size.
+fn forbid_disc_and_bench_fields(at: &str, s: &ObstacleSpec, problems: &mut Vec<Problem>) {
+    forbid(at, "center", s.center.is_some(), s.kind, problems);
+    forbid(at, "radius_m", s.radius_m.is_some(), s.kind, problems);
+    forbid(at, "size_m", s.size_m.is_some(), s.kind, problems);
+}
+
 fn seg_len(a: Point, b: Point) -> f64 {
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
 }
@@ -298,9 +305,7 @@ pub fn validate_obstacle(
             (g, None)
         }
         Wall => {
-            forbid(at, "center", s.center.is_some(), s.kind, problems);
-            forbid(at, "radius_m", s.radius_m.is_some(), s.kind, problems);
-            forbid(at, "size_m", s.size_m.is_some(), s.kind, problems);
+            forbid_disc_and_bench_fields(at, s, problems);
             let c = chain(
                 format!("{at}.points"),
                 s.points.as_ref(),
@@ -311,9 +316,7 @@ pub fn validate_obstacle(
             (c.map(|c| Geometry::Walls { chains: vec![c] }), None)
         }
         Building | Car => {
-            forbid(at, "center", s.center.is_some(), s.kind, problems);
-            forbid(at, "radius_m", s.radius_m.is_some(), s.kind, problems);
-            forbid(at, "size_m", s.size_m.is_some(), s.kind, problems);
+            forbid_disc_and_bench_fields(at, s, problems);
             let c = chain(
                 format!("{at}.points"),
                 s.points.as_ref(),
@@ -336,9 +339,7 @@ pub fn validate_obstacle(
             (c.map(|points| Geometry::Polygon { points }), None)
         }
         ShopEntrance => {
-            forbid(at, "center", s.center.is_some(), s.kind, problems);
-            forbid(at, "radius_m", s.radius_m.is_some(), s.kind, problems);
-            forbid(at, "size_m", s.size_m.is_some(), s.kind, problems);
+            forbid_disc_and_bench_fields(at, s, problems);
             let closed = s.closed.unwrap_or(false);
             let c = chain(
                 format!("{at}.points"),
