@@ -18,6 +18,9 @@ pub mod eval;
 pub mod fsutil;
 pub mod geometry;
 pub mod model;
+pub mod report;
+pub mod scenario;
+pub mod sim;
 
 /// The crate version written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

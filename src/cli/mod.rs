@@ -2,7 +2,9 @@
 
 pub mod eval;
 pub mod obstacles;
+pub mod simulate;
 pub mod table;
+pub mod validate;
 
 use std::process::ExitCode;
 
@@ -22,6 +24,10 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Measure how well a dataset's obstacles fit its ground-truth tracks.
     Obstacles(obstacles::ObstaclesArgs),
+    /// Simulate a scenario and write its synthetic dataset.
+    Simulate(simulate::SimulateArgs),
+    /// Check scenario files without running them.
+    Validate(validate::ValidateArgs),
 }
 
 /// Runs a parsed command line.
@@ -29,6 +35,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Eval(a) => eval::run(a),
         Command::Obstacles(a) => obstacles::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Validate(a) => validate::run(a),
     }
 }
 
@@ -39,6 +47,7 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
         c.is::<crate::data::DataError>()
             || c.is::<crate::geometry::ObstacleError>()
             || c.is::<crate::error::InvalidFile>()
+            || c.is::<crate::scenario::ScenarioError>()
             || c.is::<UsageError>()
     });
     if bad_input { 2 } else { 1 }

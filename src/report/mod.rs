@@ -1,0 +1,3 @@
+//! Reports and pictures. `svg` draws a scene: obstacles and tracks.
+
+pub mod svg;

@@ -1,0 +1,217 @@
+//! Scenario files (stage: `scenarios/<name>.json` → [`Scenario`]).
+//!
+//! [`spec`] holds the raw serde types (`deny_unknown_fields`); [`load_scenario`] parses them
+//! (serde_json's line and column on a syntax or type error) and [`validate`] checks every field,
+//! collecting all problems (field path, value, expected) before failing. The simulator only ever
+//! sees a validated [`Scenario`].
+
+pub mod spec;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+pub use spec::{ScenarioSpec, schema_json};
+pub use validate::validate;
+
+use crate::data::Protocol;
+use crate::error::InvalidFile;
+use crate::geometry::{Obstacle, Point};
+
+/// Errors from reading a scenario file.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: line {line}, column {column}: {message}")]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error(transparent)]
+    Invalid(#[from] InvalidFile),
+}
+
+/// The real ETH/UCY scenes a scenario can be paired with.
+pub const REAL_SCENES: [&str; 5] = ["eth", "hotel", "univ", "zara1", "zara2"];
+
+/// An axis-aligned rectangle `[min_x, min_y, max_x, max_y]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rect {
+    pub min: Point,
+    pub max: Point,
+}
+
+impl Rect {
+    pub fn contains(&self, p: Point) -> bool {
+        p[0] >= self.min[0] && p[0] <= self.max[0] && p[1] >= self.min[1] && p[1] <= self.max[1]
+    }
+    pub fn center(&self) -> Point {
+        [
+            0.5 * (self.min[0] + self.max[0]),
+            0.5 * (self.min[1] + self.max[1]),
+        ]
+    }
+}
+
+/// A validated origin or destination.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Region {
+    Rect(Rect),
+    /// The door of a shop entrance: index into `Scenario::obstacles`, its centre and width.
+    Door {
+        obstacle: usize,
+        center: Point,
+        width_m: f64,
+    },
+}
+
+impl Region {
+    /// Whether a pedestrian at `p` has arrived (inside the rectangle; within half the door width
+    /// of the door centre).
+    pub fn reached(&self, p: Point) -> bool {
+        match self {
+            Region::Rect(r) => r.contains(p),
+            Region::Door {
+                center, width_m, ..
+            } => {
+                let d = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
+                d <= 0.5 * width_m
+            }
+        }
+    }
+}
+
+/// Walking groups of a flow.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Groups {
+    pub fraction: f64,
+    pub min_size: u32,
+    pub max_size: u32,
+}
+
+/// A validated pedestrian flow.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flow {
+    pub label: String,
+    pub origin: Region,
+    pub destination: Region,
+    pub rate_per_min: f64,
+    pub initial_count: u32,
+    pub initial_region: Rect,
+    pub speed_mean_m_s: f64,
+    pub speed_std_m_s: f64,
+    pub radius_m: f64,
+    pub groups: Option<Groups>,
+}
+
+/// People standing still around a point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StandingGroup {
+    pub center: Point,
+    pub count: u32,
+    pub spread_m: f64,
+    pub radius_m: f64,
+}
+
+/// Social-force parameters, validated (see `spec::SocialForceSpec` for meaning and defaults).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SocialForce {
+    pub tau_s: f64,
+    pub v_max_factor: f64,
+    pub ped_v0_m2_s2: f64,
+    pub ped_sigma_m: f64,
+    pub ped_step_s: f64,
+    pub obstacle_u0_m2_s2: f64,
+    pub obstacle_r_m: f64,
+    pub fov_deg: f64,
+    pub fov_outside_weight: f64,
+}
+
+impl Default for SocialForce {
+    /// Helbing & Molnár (1995), as DESIGN.md lists them.
+    fn default() -> Self {
+        SocialForce {
+            tau_s: 0.5,
+            v_max_factor: 1.3,
+            ped_v0_m2_s2: 2.1,
+            ped_sigma_m: 0.3,
+            ped_step_s: 2.0,
+            obstacle_u0_m2_s2: 10.0,
+            obstacle_r_m: 0.2,
+            fov_deg: 200.0,
+            fov_outside_weight: 0.5,
+        }
+    }
+}
+
+/// Simulation timing, validated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    pub dt_s: f64,
+    pub warmup_s: f64,
+    pub duration_s: f64,
+    pub record_step_s: f64,
+    /// Simulation steps per recorded sample (`record_step_s / dt_s`, a whole number).
+    pub steps_per_record: u32,
+    pub stuck_after_s: f64,
+}
+
+/// Fractions of the recorded time per split part; they sum to 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Split {
+    pub train: f64,
+    pub val: f64,
+    pub test: f64,
+}
+
+/// A validated scenario: everything the simulator needs.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub name: String,
+    pub description: String,
+    pub seed: u64,
+    pub bounds: Rect,
+    pub real: Option<String>,
+    pub obstacles: Vec<Obstacle>,
+    /// The obstacles as written (for the dataset's obstacle file).
+    pub obstacle_specs: Vec<crate::geometry::ObstacleSpec>,
+    pub flows: Vec<Flow>,
+    pub standing_groups: Vec<StandingGroup>,
+    pub social_force: SocialForce,
+    pub timing: Timing,
+    pub split: Split,
+    pub protocol: Protocol,
+    /// SHA-256 of the scenario file's bytes (hex).
+    pub sha256: String,
+    /// Where it was read from.
+    pub path: PathBuf,
+}
+
+/// Reads, parses and validates a scenario file.
+pub fn load_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
+    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse_scenario(path, &bytes)
+}
+
+/// Parses and validates scenario bytes read from `path`.
+pub fn parse_scenario(path: &Path, bytes: &[u8]) -> Result<Scenario, ScenarioError> {
+    let spec: ScenarioSpec = serde_json::from_slice(bytes).map_err(|e| ScenarioError::Parse {
+        path: path.to_path_buf(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })?;
+    let mut s = validate(&spec).map_err(|problems| InvalidFile::new(path, problems))?;
+    s.sha256 = crate::data::ethucy::sha256_hex(bytes);
+    s.path = path.to_path_buf();
+    Ok(s)
+}

@@ -1,0 +1,220 @@
+//! The raw scenario file as serde reads it (`deny_unknown_fields`, nothing validated yet).
+//!
+//! [`super::validate`] turns a [`ScenarioSpec`] into a [`super::Scenario`]; the JSON Schema in
+//! `scenarios/scenario.schema.json` is generated from these types ([`schema_json`]).
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::ObstacleSpec;
+
+/// A scenario file, `scenarios/<name>.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// Optional `$schema` pointer for editors (ignored).
+    #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
+    pub schema: Option<String>,
+    /// Scenario name: lower-case letters, digits and `_` (names the dataset directory).
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// Seed of every random draw (arrivals, speeds, spawn points).
+    pub seed: u64,
+    /// The walkable area; an agent leaving it is an error.
+    pub bounds: BoundsSpec,
+    /// The paired real ETH/UCY scene (`eth`, `hotel`, `univ`, `zara1`, `zara2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub real: Option<String>,
+    /// Static obstacles, in the JSON obstacle format of the real scenes.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Pedestrian flows from an origin to a destination.
+    #[serde(default)]
+    pub flows: Vec<FlowSpec>,
+    /// Groups of people standing still (talking, waiting).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub standing_groups: Vec<StandingGroupSpec>,
+    /// Social-force parameters; every missing one takes the Helbing–Molnár default.
+    #[serde(default)]
+    pub social_force: SocialForceSpec,
+    #[serde(default)]
+    pub simulation: SimulationSpec,
+    /// Fractions of the recorded time for train / val / test (default 0.7 / 0.1 / 0.2).
+    #[serde(default)]
+    pub split: SplitSpec,
+    /// Prediction protocol: observed and predicted steps (default 8 / 12).
+    #[serde(default)]
+    pub protocol: ProtocolSpec,
+}
+
+/// The scene's rectangle, metres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BoundsSpec {
+    /// Lower-left corner [x, y].
+    pub min: [f64; 2],
+    /// Upper-right corner [x, y].
+    pub max: [f64; 2],
+}
+
+/// Where a flow starts or ends: exactly one of `rect`, `door`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RegionSpec {
+    /// Axis-aligned rectangle [min_x, min_y, max_x, max_y], metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rect: Option<[f64; 4]>,
+    /// The label of a `shop_entrance` obstacle: pedestrians step out of / walk into its door.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub door: Option<String>,
+}
+
+/// A normal desired-speed distribution, m/s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedSpec {
+    /// Mean desired speed (default 1.34).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_m_s: Option<f64>,
+    /// Standard deviation (default 0.26); draws are clipped to [0.3, 2.5].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub std_m_s: Option<f64>,
+}
+
+/// Walking groups: some arrivals bring companions who share their destination and speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GroupSpec {
+    /// Probability that an arrival is a group rather than a single pedestrian, 0..1.
+    pub fraction: f64,
+    /// Smallest and largest group size (≥ 2).
+    pub size: [u32; 2],
+}
+
+/// One pedestrian flow.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct FlowSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    pub origin: RegionSpec,
+    pub destination: RegionSpec,
+    /// Poisson arrivals per minute at the origin (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_per_min: Option<f64>,
+    /// Pedestrians already walking at t = 0, placed at random free points of `initial_region`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_count: Option<u32>,
+    /// Where the initial pedestrians are placed (default: the origin; must be a `rect`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_region: Option<RegionSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<SpeedSpec>,
+    /// Body radius, metres (default 0.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_m: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub groups: Option<GroupSpec>,
+}
+
+/// People standing still around a point for the whole run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StandingGroupSpec {
+    pub center: [f64; 2],
+    /// Number of people (≥ 1).
+    pub count: u32,
+    /// They stand on a circle of this radius around `center`, metres (default 0.5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spread_m: Option<f64>,
+    /// Body radius, metres (default 0.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_m: Option<f64>,
+}
+
+/// Social-force parameters (Helbing & Molnár 1995 defaults in brackets).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SocialForceSpec {
+    /// Relaxation time of the driving term, s [0.5].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau_s: Option<f64>,
+    /// Speed cap as a multiple of the desired speed [1.3].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v_max_factor: Option<f64>,
+    /// Pedestrian repulsion strength V0, m²/s² [2.1].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ped_v0_m2_s2: Option<f64>,
+    /// Pedestrian repulsion range σ, m [0.3].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ped_sigma_m: Option<f64>,
+    /// Look-ahead of the elliptical potential (the other's step v·Δt), s [2.0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ped_step_s: Option<f64>,
+    /// Obstacle repulsion strength U0, m²/s² [10].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_u0_m2_s2: Option<f64>,
+    /// Obstacle repulsion range R, m [0.2].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_r_m: Option<f64>,
+    /// Field of view, degrees [200].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fov_deg: Option<f64>,
+    /// Weight of pedestrian repulsion from outside the field of view [0.5].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fov_outside_weight: Option<f64>,
+}
+
+/// Simulation timing.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Physics and social-force step, s [0.04].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_s: Option<f64>,
+    /// Simulated but not recorded time before the recording starts, s [0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warmup_s: Option<f64>,
+    /// Recorded time, s [300].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration_s: Option<f64>,
+    /// Sampling step of the written tracks, s; a whole number of `dt_s` [0.4].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub record_step_s: Option<f64>,
+    /// A pedestrian who has moved less than 0.5 m in this long is counted as stuck, s [20].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stuck_after_s: Option<f64>,
+}
+
+/// Split fractions of the recorded time.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SplitSpec {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub val: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub test: Option<f64>,
+}
+
+/// The prediction protocol.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ProtocolSpec {
+    /// Observed steps [8].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obs: Option<usize>,
+    /// Predicted steps [12].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pred: Option<usize>,
+}
+
+/// The JSON Schema of the scenario format, pretty-printed with a final newline (the text of
+/// `scenarios/scenario.schema.json`).
+pub fn schema_json() -> String {
+    let schema = schemars::schema_for!(ScenarioSpec);
+    let mut s = serde_json::to_string_pretty(&schema).unwrap_or_default();
+    s.push('\n');
+    s
+}

@@ -1,0 +1,188 @@
+//! Writes a simulation run as a dataset directory (the layout of `data::dataset`):
+//!
+//! ```text
+//! <out>/dataset.json                               card: format, scene, provenance, statistics
+//! <out>/splits/<name>/train/<name>_train.txt       first `split.train` of the recorded time
+//! <out>/splits/<name>/val/<name>_val.txt           next `split.val`
+//! <out>/splits/<name>/test/<name>.txt              last `split.test`
+//! <out>/obstacles/<name>.json                      the scenario's obstacles
+//! <out>/scene.svg                                  picture of obstacles and tracks
+//! ```
+//!
+//! Everything is written into a temporary sibling directory which is then renamed into place,
+//! so a failed or killed run never leaves a partial dataset at `<out>`.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::json;
+
+use super::SimOutput;
+use crate::data::Row;
+use crate::data::ethucy::format_trajectories;
+use crate::geometry::ObstacleFile;
+use crate::scenario::Scenario;
+
+/// Errors writing a dataset.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    #[error("{path}: cannot write: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
+    move |source| WriteError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The frame ranges `[start, end)` of train, val and test for `samples` recorded samples.
+pub fn split_frames(sc: &Scenario, samples: i64) -> [(i64, i64); 3] {
+    let n_train = (samples as f64 * sc.split.train).round() as i64;
+    let n_val = (samples as f64 * sc.split.val).round() as i64;
+    let a = n_train.min(samples);
+    let b = (n_train + n_val).min(samples);
+    [(0, a * 10), (a * 10, b * 10), (b * 10, samples * 10)]
+}
+
+/// The files of the dataset: (relative path, bytes).
+pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> {
+    let name = &sc.name;
+    let rec = &out.recording;
+    let samples = rec.frames().last().map_or(0, |f| f / 10 + 1);
+    let ranges = split_frames(sc, samples);
+    let parts = [
+        ("train", format!("{name}_train.txt")),
+        ("val", format!("{name}_val.txt")),
+        ("test", format!("{name}.txt")),
+    ];
+    let mut files = Vec::new();
+    let mut split_card = serde_json::Map::new();
+    for ((part, file), (lo, hi)) in parts.iter().zip(ranges) {
+        let rows: Vec<Row> = rec
+            .rows
+            .iter()
+            .filter(|r| r.frame >= lo && r.frame < hi)
+            .copied()
+            .collect();
+        let peds: std::collections::BTreeSet<i64> = rows.iter().map(|r| r.ped).collect();
+        split_card.insert(
+            part.to_string(),
+            json!({"frames": [lo, hi], "rows": rows.len(), "pedestrians": peds.len()}),
+        );
+        files.push((
+            Path::new("splits").join(name).join(part).join(file),
+            format_trajectories(&rows).into_bytes(),
+        ));
+    }
+    let obstacles = ObstacleFile {
+        description: Some(format!(
+            "obstacles of scenario {name} (world frame, metres), copied from the scenario file"
+        )),
+        obstacles: sc.obstacle_specs.clone(),
+    };
+    let obstacles_rel = format!("obstacles/{name}.json");
+    files.push((
+        PathBuf::from(&obstacles_rel),
+        (serde_json::to_string_pretty(&obstacles).unwrap_or_default() + "\n").into_bytes(),
+    ));
+    let t = &sc.timing;
+    let f = &sc.social_force;
+    let card = json!({
+        "name": name,
+        "description": sc.description,
+        "format": {
+            "columns": "frame_id ped_id x y",
+            "separator": "tab",
+            "frame_step": 10,
+            "dt_s": t.record_step_s,
+            "units": "metres"
+        },
+        "scenes": {
+            name.as_str(): {
+                "camera": name,
+                "test": [name],
+                "real": sc.real,
+                "protocol": {"obs": sc.protocol.obs, "pred": sc.protocol.pred},
+                "split": {"train": sc.split.train, "val": sc.split.val, "test": sc.split.test},
+            }
+        },
+        "cameras": {name.as_str(): {"obstacles": obstacles_rel, "bounds": {"min": sc.bounds.min, "max": sc.bounds.max}}},
+        "recordings": {name.as_str(): {"camera": name, "frames": samples, "rows": rec.rows.len(), "pedestrians": rec.num_peds()}},
+        "provenance": {
+            "generator": "bench simulate (crowdbench social-force simulator, rapier2d 0.36.1)",
+            "crowdbench_version": crate::VERSION,
+            "scenario": sc.name,
+            "scenario_file": sc.path.file_name().map(|n| n.to_string_lossy().into_owned()),
+            "scenario_sha256": sc.sha256,
+            "seed": sc.seed,
+            "simulation": {"dt_s": t.dt_s, "warmup_s": t.warmup_s, "duration_s": t.duration_s, "record_step_s": t.record_step_s, "stuck_after_s": t.stuck_after_s},
+            "social_force": {
+                "tau_s": f.tau_s, "v_max_factor": f.v_max_factor, "ped_v0_m2_s2": f.ped_v0_m2_s2,
+                "ped_sigma_m": f.ped_sigma_m, "ped_step_s": f.ped_step_s,
+                "obstacle_u0_m2_s2": f.obstacle_u0_m2_s2, "obstacle_r_m": f.obstacle_r_m,
+                "fov_deg": f.fov_deg, "fov_outside_weight": f.fov_outside_weight
+            }
+        },
+        "statistics": {
+            "run": out.stats,
+            "speed": out.speed,
+            "split": split_card,
+        }
+    });
+    files.push((
+        PathBuf::from("dataset.json"),
+        (serde_json::to_string_pretty(&card).unwrap_or_default() + "\n").into_bytes(),
+    ));
+    files.push((
+        PathBuf::from("scene.svg"),
+        crate::report::svg::scene_svg(sc, rec).into_bytes(),
+    ));
+    files
+}
+
+/// Writes the dataset to `out_dir`: into `<out_dir>.tmp-<pid>` first, then renamed into place
+/// (an existing dataset there is replaced only once the new one is complete).
+pub fn write_dataset(out_dir: &Path, sc: &Scenario, out: &SimOutput) -> Result<(), WriteError> {
+    let files = dataset_files(sc, out);
+    let name = out_dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "dataset".into());
+    let parent = match out_dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(io(&parent))?;
+    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        if tmp.exists() {
+            std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
+        }
+        for (rel, bytes) in &files {
+            let path = tmp.join(rel);
+            if let Some(d) = path.parent() {
+                std::fs::create_dir_all(d).map_err(io(d))?;
+            }
+            std::fs::write(&path, bytes).map_err(io(&path))?;
+        }
+        let old = parent.join(format!(".{name}.old-{}", std::process::id()));
+        let had_old = out_dir.exists();
+        if had_old {
+            std::fs::rename(out_dir, &old).map_err(io(out_dir))?;
+        }
+        std::fs::rename(&tmp, out_dir).map_err(io(out_dir))?;
+        if had_old {
+            std::fs::remove_dir_all(&old).map_err(io(&old))?;
+        }
+        Ok(())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}

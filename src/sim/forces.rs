@@ -1,0 +1,201 @@
+//! The social-force terms (Helbing & Molnár 1995), each a small pure function of plain
+//! vectors so it can be tested on its own. Accelerations in m/s² (unit mass).
+
+/// A 2-D vector in metres (or m/s, m/s²).
+pub type V2 = [f64; 2];
+
+#[inline]
+pub fn add(a: V2, b: V2) -> V2 {
+    [a[0] + b[0], a[1] + b[1]]
+}
+#[inline]
+pub fn sub(a: V2, b: V2) -> V2 {
+    [a[0] - b[0], a[1] - b[1]]
+}
+#[inline]
+pub fn scale(a: V2, k: f64) -> V2 {
+    [a[0] * k, a[1] * k]
+}
+#[inline]
+pub fn dot(a: V2, b: V2) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+#[inline]
+pub fn norm(a: V2) -> f64 {
+    (a[0] * a[0] + a[1] * a[1]).sqrt()
+}
+/// The unit vector of `a`, or zero for a (near) zero vector.
+#[inline]
+pub fn unit(a: V2) -> V2 {
+    let n = norm(a);
+    if n > 1e-12 {
+        scale(a, 1.0 / n)
+    } else {
+        [0.0, 0.0]
+    }
+}
+
+/// Driving term: relax the velocity `v` towards the desired one, `v0` along the unit direction
+/// `e`, within the relaxation time `tau_s`: `(v0·e − v) / τ`.
+#[inline]
+pub fn driving(e: V2, v0: f64, v: V2, tau_s: f64) -> V2 {
+    scale(sub(scale(e, v0), v), 1.0 / tau_s)
+}
+
+/// Pedestrian repulsion of agent β on α with the elliptical potential of Helbing & Molnár:
+/// `V(b) = V0·exp(−b/σ)`, where the semi-minor axis `b` of the ellipse through α with foci at β
+/// and β's next step `y = v_β·Δt` is `2b = √((|r| + |r − y|)² − |y|²)`, `r = r_α − r_β`.
+/// Returns `−∇_r V = (V0/σ)·exp(−b/σ)·∂b/∂r` (pointing away from β). `step` is `v_β·Δt`.
+#[inline]
+pub fn ped_repulsion(r: V2, step: V2, v0_m2_s2: f64, sigma_m: f64) -> V2 {
+    let nr = norm(r);
+    if nr < 1e-9 {
+        return [0.0, 0.0];
+    }
+    let ry = sub(r, step);
+    let nry = norm(ry);
+    let ny = norm(step);
+    let s = nr + nry;
+    let b = 0.5 * (s * s - ny * ny).max(0.0).sqrt();
+    if b < 1e-9 {
+        return [0.0, 0.0];
+    }
+    // ∂b/∂r = (|r| + |r−y|) / (4b) · (r/|r| + (r−y)/|r−y|)
+    let mut grad = scale(r, 1.0 / nr);
+    if nry > 1e-9 {
+        grad = add(grad, scale(ry, 1.0 / nry));
+    }
+    let k = v0_m2_s2 / sigma_m * (-b / sigma_m).exp() * s / (4.0 * b);
+    scale(grad, k)
+}
+
+/// Field-of-view weight: 1 when the other pedestrian (in direction `to_other` from α) lies
+/// within ±fov/2 of α's heading `e`, else `outside`. `cos_half_fov` = cos(fov/2).
+#[inline]
+pub fn fov_weight(e: V2, to_other: V2, cos_half_fov: f64, outside: f64) -> f64 {
+    if dot(e, to_other) >= norm(to_other) * norm(e) * cos_half_fov {
+        1.0
+    } else {
+        outside
+    }
+}
+
+/// Obstacle repulsion from the obstacle's nearest point `nearest`, for an agent centred at `p`:
+/// `U(d) = U0·exp(−d/R)` with `d = |p − nearest|`; returns `−∇U = (U0/R)·exp(−d/R)·n`, `n` the unit
+/// vector from the obstacle to the agent. Zero when the agent sits on the point (no direction).
+#[inline]
+pub fn obstacle_repulsion(p: V2, nearest: V2, u0_m2_s2: f64, r_m: f64) -> V2 {
+    let d = sub(p, nearest);
+    let nd = norm(d);
+    if nd < 1e-9 {
+        return [0.0, 0.0];
+    }
+    scale(d, u0_m2_s2 / r_m * (-nd / r_m).exp() / nd)
+}
+
+/// Caps a velocity at `v_max` (keeping its direction).
+#[inline]
+pub fn cap_speed(v: V2, v_max: f64) -> V2 {
+    let n = norm(v);
+    if n > v_max { scale(v, v_max / n) } else { v }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: V2, b: V2, tol: f64) -> bool {
+        (a[0] - b[0]).abs() < tol && (a[1] - b[1]).abs() < tol
+    }
+
+    #[test]
+    fn driving_relaxes_towards_desired_velocity() {
+        // At rest, desired 1.34 m/s along +x, τ 0.5 s: a = 1.34 / 0.5 = 2.68 m/s² along +x.
+        assert!(close(
+            driving([1.0, 0.0], 1.34, [0.0, 0.0], 0.5),
+            [2.68, 0.0],
+            1e-12
+        ));
+        // Already at the desired velocity: no force.
+        assert!(close(
+            driving([0.0, 1.0], 1.0, [0.0, 1.0], 0.5),
+            [0.0, 0.0],
+            1e-12
+        ));
+    }
+
+    #[test]
+    fn ped_repulsion_static_neighbour_is_circular() {
+        // A standing neighbour (y = 0): b = |r|, force = V0/σ·exp(−|r|/σ) along r.
+        // |r| = 0.6, V0 2.1, σ 0.3: 7·e^−2 = 0.947347…
+        let f = ped_repulsion([0.6, 0.0], [0.0, 0.0], 2.1, 0.3);
+        let expect = 7.0 * (-2.0f64).exp();
+        assert!(close(f, [expect, 0.0], 1e-12), "{f:?}");
+    }
+
+    #[test]
+    fn ped_repulsion_stronger_in_front_of_a_walker() {
+        // β steps 0.5 m towards α: in front (r = 1 m) b = ½√(1.5² − 0.5²) = 0.707 m, behind
+        // (r = −1 m) b = ½√(2.5² − 0.5²) = 1.225 m, so α in front is pushed harder.
+        let front = ped_repulsion([1.0, 0.0], [0.5, 0.0], 2.1, 0.3);
+        let behind = ped_repulsion([-1.0, 0.0], [0.5, 0.0], 2.1, 0.3);
+        assert!(front[0] > 0.0 && behind[0] < 0.0);
+        assert!(front[0] > -behind[0], "front {front:?} behind {behind:?}");
+    }
+
+    #[test]
+    fn ped_repulsion_matches_numerical_gradient() {
+        let (r, y) = ([0.7, -0.4], [0.9, 0.5]);
+        let pot = |r: V2| {
+            let s = norm(r) + norm(sub(r, y));
+            let b = 0.5 * (s * s - dot(y, y)).sqrt();
+            2.1 * (-b / 0.3).exp()
+        };
+        let h = 1e-6;
+        let g = [
+            -(pot([r[0] + h, r[1]]) - pot([r[0] - h, r[1]])) / (2.0 * h),
+            -(pot([r[0], r[1] + h]) - pot([r[0], r[1] - h])) / (2.0 * h),
+        ];
+        let f = ped_repulsion(r, y, 2.1, 0.3);
+        assert!(close(f, g, 1e-6), "analytic {f:?} numeric {g:?}");
+    }
+
+    #[test]
+    fn fov_weight_halves_behind() {
+        let c = (100.0f64).to_radians().cos(); // 200° field of view
+        assert_eq!(fov_weight([1.0, 0.0], [1.0, 0.5], c, 0.5), 1.0);
+        // 95° off the heading is still inside ±100°.
+        let a = 95.0f64.to_radians();
+        assert_eq!(fov_weight([1.0, 0.0], [a.cos(), a.sin()], c, 0.5), 1.0);
+        assert_eq!(fov_weight([1.0, 0.0], [-1.0, 0.1], c, 0.5), 0.5);
+    }
+
+    #[test]
+    fn obstacle_repulsion_decays_with_distance() {
+        // d = 0.4 m, U0 10, R 0.2: 50·e^−2 = 6.766764… along +y.
+        let f = obstacle_repulsion([0.0, 0.4], [0.0, 0.0], 10.0, 0.2);
+        assert!(close(f, [0.0, 50.0 * (-2.0f64).exp()], 1e-12), "{f:?}");
+        assert_eq!(
+            obstacle_repulsion([1.0, 1.0], [1.0, 1.0], 10.0, 0.2),
+            [0.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn cap_speed_keeps_direction() {
+        let v = cap_speed([3.0, 4.0], 1.3);
+        assert!(close(v, [0.78, 1.04], 1e-12));
+        assert_eq!(cap_speed([0.3, 0.4], 1.3), [0.3, 0.4]);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn static_ped_repulsion_is_antisymmetric(x in -3.0f64..3.0, y in -3.0f64..3.0) {
+            proptest::prop_assume!(x.abs() + y.abs() > 1e-3);
+            // Two standing pedestrians push each other with equal and opposite forces.
+            let a = ped_repulsion([x, y], [0.0, 0.0], 2.1, 0.3);
+            let b = ped_repulsion([-x, -y], [0.0, 0.0], 2.1, 0.3);
+            proptest::prop_assert!(close(a, scale(b, -1.0), 1e-12));
+        }
+    }
+}

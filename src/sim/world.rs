@@ -1,0 +1,762 @@
+//! The simulation: a rapier2d world of pedestrian balls and static obstacle colliders, steered by
+//! the social force.
+//!
+//! One step: read every agent's position and velocity into a frozen snapshot; compute each
+//! agent's new velocity from the snapshot alone ([`desired_velocities`]: driving term towards
+//! its floor-field waypoint, pedestrian and obstacle repulsion, speed cap), so agent order cannot
+//! change the result; hand the velocities to rapier, which moves the bodies and resolves contacts
+//! (nobody walks through a bench); then check for blow-ups, remove arrivals and stuck agents, and
+//! spawn new arrivals. Same scenario and seed ⇒ the same bits (one thread, seeded ChaCha8).
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Exp, Normal};
+use rapier2d::prelude::{
+    ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, Vector as RVec,
+};
+
+use super::forces::{
+    V2, add, cap_speed, driving, fov_weight, norm, obstacle_repulsion, ped_repulsion, scale, sub,
+    unit,
+};
+use super::route::{Field, Raster};
+use super::{RunStats, SimError};
+use crate::data::Row;
+use crate::geometry::Obstacle;
+use crate::scenario::{Rect, Region, Scenario, SocialForce};
+
+/// Pedestrians farther apart than this do not interact, metres.
+pub const PED_CUTOFF_M: f64 = 2.5;
+/// Obstacles farther than this many repulsion ranges R are ignored.
+pub const OBSTACLE_CUTOFF_R: f64 = 6.0;
+/// Overlap below which a contact counts as a penetration (rapier's soft contacts and f32
+/// positions leave millimetres), metres.
+pub const PENETRATION_TOL_M: f64 = 0.01;
+/// Margin outside the bounds beyond which an agent has blown up, metres.
+pub const OUT_OF_BOUNDS_M: f64 = 0.5;
+
+/// The per-step state of one agent the force computation reads.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentState {
+    pub id: i64,
+    pub pos: V2,
+    pub vel: V2,
+    pub radius: f64,
+    /// Desired speed.
+    pub v0: f64,
+    /// Index of its floor field, or `None` for a standing agent (who holds `home`).
+    pub field: Option<usize>,
+    pub home: V2,
+}
+
+/// The static environment of the force computation.
+pub struct Env {
+    pub params: SocialForce,
+    pub raster: Raster,
+    pub fields: Vec<Field>,
+    pub obstacles: Vec<Obstacle>,
+    /// Obstacles within reach of each raster block ([`Env::block`]).
+    near: Vec<Vec<u32>>,
+    block_m: f64,
+    bnx: usize,
+    bny: usize,
+    origin: V2,
+    cos_half_fov: f64,
+    obstacle_cutoff: f64,
+}
+
+impl Env {
+    pub fn new(
+        params: SocialForce,
+        bounds: &Rect,
+        obstacles: Vec<Obstacle>,
+        fields_for: &[(Region, f64)],
+    ) -> Env {
+        let raster = Raster::new(bounds, &obstacles);
+        let fields = fields_for
+            .iter()
+            .map(|(r, radius)| Field::new(&raster, r, *radius))
+            .collect();
+        let obstacle_cutoff = OBSTACLE_CUTOFF_R * params.obstacle_r_m;
+        let block_m = 1.0;
+        let origin = [bounds.min[0] - 1.0, bounds.min[1] - 1.0];
+        let bnx = ((bounds.max[0] - origin[0] + 1.0) / block_m).ceil() as usize;
+        let bny = ((bounds.max[1] - origin[1] + 1.0) / block_m).ceil() as usize;
+        let reach = obstacle_cutoff + block_m * std::f64::consts::FRAC_1_SQRT_2;
+        let mut near = vec![Vec::new(); bnx * bny];
+        for (k, cell) in near.iter_mut().enumerate() {
+            let c = [
+                origin[0] + ((k % bnx) as f64 + 0.5) * block_m,
+                origin[1] + ((k / bnx) as f64 + 0.5) * block_m,
+            ];
+            for (i, o) in obstacles.iter().enumerate() {
+                if o.distance(c) <= reach {
+                    cell.push(i as u32);
+                }
+            }
+        }
+        Env {
+            cos_half_fov: (params.fov_deg.to_radians() / 2.0).cos(),
+            params,
+            raster,
+            fields,
+            obstacles,
+            near,
+            block_m,
+            bnx,
+            bny,
+            origin,
+            obstacle_cutoff,
+        }
+    }
+
+    #[inline]
+    fn block(&self, p: V2) -> usize {
+        let i =
+            (((p[0] - self.origin[0]) / self.block_m).floor().max(0.0) as usize).min(self.bnx - 1);
+        let j =
+            (((p[1] - self.origin[1]) / self.block_m).floor().max(0.0) as usize).min(self.bny - 1);
+        j * self.bnx + i
+    }
+
+    /// The obstacles that can act on an agent at `p`.
+    pub fn near(&self, p: V2) -> &[u32] {
+        &self.near[self.block(p)]
+    }
+
+    /// The point the agent walks towards.
+    pub fn target(&self, a: &AgentState) -> V2 {
+        match a.field {
+            Some(f) => self.fields[f].waypoint(&self.raster, a.pos),
+            None => a.home,
+        }
+    }
+}
+
+/// A uniform grid of agent indices (cell = the interaction cutoff), rebuilt every step. Agents
+/// go into their cells in id order, so neighbour sums do not depend on the order of the input.
+#[derive(Debug, Default)]
+pub struct Grid {
+    origin: V2,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+    cell_of: Vec<u32>,
+    order: Vec<u32>,
+}
+
+impl Grid {
+    fn build(&mut self, agents: &[AgentState], lo: V2, hi: V2) {
+        self.origin = [lo[0] - PED_CUTOFF_M, lo[1] - PED_CUTOFF_M];
+        self.nx = (((hi[0] - self.origin[0]) / PED_CUTOFF_M).ceil() as usize + 1).max(1);
+        self.ny = (((hi[1] - self.origin[1]) / PED_CUTOFF_M).ceil() as usize + 1).max(1);
+        let ncell = self.nx * self.ny;
+        self.start.clear();
+        self.start.resize(ncell + 1, 0);
+        self.cell_of.clear();
+        for a in agents {
+            let c = self.cell(a.pos);
+            self.cell_of.push(c as u32);
+            self.start[c + 1] += 1;
+        }
+        for c in 0..ncell {
+            self.start[c + 1] += self.start[c];
+        }
+        self.order.clear();
+        self.order.extend(0..agents.len() as u32);
+        if !agents.windows(2).all(|w| w[0].id < w[1].id) {
+            self.order.sort_by_key(|&i| agents[i as usize].id);
+        }
+        self.items.clear();
+        self.items.resize(agents.len(), 0);
+        let mut fill: Vec<u32> = self.start[..ncell].to_vec();
+        for &i in &self.order {
+            let c = self.cell_of[i as usize] as usize;
+            self.items[fill[c] as usize] = i;
+            fill[c] += 1;
+        }
+    }
+
+    #[inline]
+    fn cell(&self, p: V2) -> usize {
+        let i =
+            (((p[0] - self.origin[0]) / PED_CUTOFF_M).floor().max(0.0) as usize).min(self.nx - 1);
+        let j =
+            (((p[1] - self.origin[1]) / PED_CUTOFF_M).floor().max(0.0) as usize).min(self.ny - 1);
+        j * self.nx + i
+    }
+}
+
+/// What one step measured: closest approach to an obstacle and between bodies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepMeasure {
+    /// Smallest (centre distance − radius) to any obstacle near an agent.
+    pub min_clearance_m: f64,
+    /// Agents overlapping an obstacle by more than [`PENETRATION_TOL_M`].
+    pub penetrations: u64,
+    /// Smallest (centre distance − r_i − r_j) over interacting pairs.
+    pub min_pair_gap_m: f64,
+    /// Pairs overlapping by more than [`PENETRATION_TOL_M`].
+    pub overlaps: u64,
+}
+
+impl Default for StepMeasure {
+    fn default() -> Self {
+        StepMeasure {
+            min_clearance_m: f64::INFINITY,
+            penetrations: 0,
+            min_pair_gap_m: f64::INFINITY,
+            overlaps: 0,
+        }
+    }
+}
+
+/// The new velocity of every agent, computed from the frozen `agents` alone (the frozen-state
+/// step): `v' = cap(v + dt·(driving + Σ w·ped_repulsion + Σ obstacle_repulsion), 1.3·v0)`.
+/// `out[i]` belongs to `agents[i]`; the result does not depend on the order of `agents`.
+pub fn desired_velocities(
+    agents: &[AgentState],
+    env: &Env,
+    dt_s: f64,
+    grid: &mut Grid,
+    out: &mut Vec<V2>,
+) -> StepMeasure {
+    let p = &env.params;
+    let mut m = StepMeasure::default();
+    out.clear();
+    if agents.is_empty() {
+        return m;
+    }
+    let mut lo = agents[0].pos;
+    let mut hi = agents[0].pos;
+    for a in agents {
+        lo = [lo[0].min(a.pos[0]), lo[1].min(a.pos[1])];
+        hi = [hi[0].max(a.pos[0]), hi[1].max(a.pos[1])];
+    }
+    grid.build(agents, lo, hi);
+    let cut2 = PED_CUTOFF_M * PED_CUTOFF_M;
+    for (i, a) in agents.iter().enumerate() {
+        let target = env.target(a);
+        let to_target = sub(target, a.pos);
+        let (e, v0) = match a.field {
+            Some(_) => (unit(to_target), a.v0),
+            // Standing: drift back to the spot, slowing as it nears.
+            None => (unit(to_target), a.v0.min(norm(to_target) / p.tau_s)),
+        };
+        let heading = if norm(a.vel) > 0.1 { unit(a.vel) } else { e };
+        let mut acc = driving(e, v0, a.vel, p.tau_s);
+        // Pedestrians in the 3 × 3 cells around.
+        let c = grid.cell(a.pos);
+        let (ci, cj) = ((c % grid.nx) as isize, (c / grid.nx) as isize);
+        for dj in -1..=1isize {
+            for di in -1..=1isize {
+                let (x, y) = (ci + di, cj + dj);
+                if x < 0 || y < 0 || x >= grid.nx as isize || y >= grid.ny as isize {
+                    continue;
+                }
+                let cell = (y * grid.nx as isize + x) as usize;
+                let (s, t) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
+                for &j in &grid.items[s..t] {
+                    let j = j as usize;
+                    if j == i {
+                        continue;
+                    }
+                    let b = &agents[j];
+                    let r = sub(a.pos, b.pos);
+                    let d2 = r[0] * r[0] + r[1] * r[1];
+                    if d2 > cut2 {
+                        continue;
+                    }
+                    if a.id < b.id {
+                        let gap = d2.sqrt() - a.radius - b.radius;
+                        m.min_pair_gap_m = m.min_pair_gap_m.min(gap);
+                        if gap < -PENETRATION_TOL_M {
+                            m.overlaps += 1;
+                        }
+                    }
+                    let f =
+                        ped_repulsion(r, scale(b.vel, p.ped_step_s), p.ped_v0_m2_s2, p.ped_sigma_m);
+                    let w = fov_weight(
+                        heading,
+                        scale(r, -1.0),
+                        env.cos_half_fov,
+                        p.fov_outside_weight,
+                    );
+                    acc = add(acc, scale(f, w));
+                }
+            }
+        }
+        // Obstacles near the agent: repulsion from each one's nearest point.
+        for &k in env.near(a.pos) {
+            let (np, d) = env.obstacles[k as usize].nearest_point(a.pos);
+            let clearance = d - a.radius;
+            m.min_clearance_m = m.min_clearance_m.min(clearance);
+            if clearance < -PENETRATION_TOL_M {
+                m.penetrations += 1;
+            }
+            if d < env.obstacle_cutoff {
+                acc = add(
+                    acc,
+                    obstacle_repulsion(a.pos, np, p.obstacle_u0_m2_s2, p.obstacle_r_m),
+                );
+            }
+        }
+        let v = add(a.vel, scale(acc, dt_s));
+        out.push(cap_speed(v, p.v_max_factor * a.v0.max(0.05)));
+    }
+    m
+}
+
+/// One pedestrian in the world.
+#[derive(Debug, Clone)]
+struct Agent {
+    state: AgentState,
+    body: RigidBodyHandle,
+    /// Flow index (`None`: standing group).
+    flow: Option<usize>,
+    anchor: V2,
+    anchor_t: f64,
+}
+
+struct FlowState {
+    next_arrival_s: f64,
+    /// Groups that arrived but found no room yet (their sizes).
+    pending: std::collections::VecDeque<u32>,
+    field: usize,
+}
+
+/// A running simulation of one scenario.
+pub struct Simulation<'a> {
+    sc: &'a Scenario,
+    world: PhysicsWorld,
+    env: Env,
+    agents: Vec<Agent>,
+    flows: Vec<FlowState>,
+    rng: ChaCha8Rng,
+    next_id: i64,
+    step: u64,
+    grid: Grid,
+    frozen: Vec<AgentState>,
+    vels: Vec<V2>,
+    pub stats: RunStats,
+    pub rows: Vec<Row>,
+}
+
+fn rv(p: V2) -> RVec {
+    RVec::new(p[0] as f32, p[1] as f32)
+}
+
+impl<'a> Simulation<'a> {
+    /// Builds the world: obstacle colliders, invisible walls along the bounds, floor fields, the
+    /// initial pedestrians and standing groups.
+    pub fn new(sc: &'a Scenario) -> Simulation<'a> {
+        let mut world = PhysicsWorld::new();
+        world.gravity = RVec::new(0.0, 0.0);
+        world.integration_parameters.dt = sc.timing.dt_s as f32;
+        for o in &sc.obstacles {
+            for (pose, shape) in o.shapes() {
+                world.insert_collider(
+                    ColliderBuilder::new(shape)
+                        .position(pose)
+                        .friction(0.0)
+                        .restitution(0.0),
+                    None,
+                );
+            }
+        }
+        let (lo, hi) = (sc.bounds.min, sc.bounds.max);
+        let frame = vec![
+            rv(lo),
+            rv([hi[0], lo[1]]),
+            rv(hi),
+            rv([lo[0], hi[1]]),
+            rv(lo),
+        ];
+        world.insert_collider(ColliderBuilder::polyline(frame, None).friction(0.0), None);
+
+        let mut fields_for: Vec<(Region, f64)> = Vec::new();
+        let mut flows = Vec::new();
+        for f in &sc.flows {
+            let key = (f.destination.clone(), f.radius_m);
+            let field = match fields_for.iter().position(|k| *k == key) {
+                Some(i) => i,
+                None => {
+                    fields_for.push(key);
+                    fields_for.len() - 1
+                }
+            };
+            flows.push(FlowState {
+                next_arrival_s: f64::INFINITY,
+                pending: Default::default(),
+                field,
+            });
+        }
+        let env = Env::new(
+            sc.social_force,
+            &sc.bounds,
+            sc.obstacles.clone(),
+            &fields_for,
+        );
+        let mut sim = Simulation {
+            sc,
+            world,
+            env,
+            agents: Vec::new(),
+            flows,
+            rng: ChaCha8Rng::seed_from_u64(sc.seed),
+            next_id: 1,
+            step: 0,
+            grid: Grid::default(),
+            frozen: Vec::new(),
+            vels: Vec::new(),
+            stats: RunStats::default(),
+            rows: Vec::new(),
+        };
+        for g in &sc.standing_groups {
+            for k in 0..g.count {
+                let a = std::f64::consts::TAU * k as f64 / g.count as f64;
+                let p = [
+                    g.center[0] + g.spread_m * a.cos(),
+                    g.center[1] + g.spread_m * a.sin(),
+                ];
+                sim.add_agent(p, [0.0, 0.0], g.radius_m, 0.5, None);
+                sim.stats.standing += 1;
+            }
+        }
+        for fi in 0..sc.flows.len() {
+            let f = &sc.flows[fi];
+            for _ in 0..f.initial_count {
+                let v0 = sim.draw_speed(fi);
+                let placed = (0..50).find_map(|_| {
+                    let p = sim.sample_rect(&f.initial_region);
+                    sim.fits(p, f.radius_m).then_some(p)
+                });
+                match placed {
+                    Some(p) => {
+                        sim.spawn(fi, p, v0);
+                    }
+                    None => sim.stats.initial_unplaced += 1,
+                }
+            }
+            if f.rate_per_min > 0.0 {
+                let gap = sim.draw_gap(fi);
+                sim.flows[fi].next_arrival_s = gap;
+            }
+        }
+        sim
+    }
+
+    fn draw_speed(&mut self, fi: usize) -> f64 {
+        let f = &self.sc.flows[fi];
+        if f.speed_std_m_s == 0.0 {
+            return f.speed_mean_m_s;
+        }
+        let z: f64 = match Normal::new(f.speed_mean_m_s, f.speed_std_m_s) {
+            Ok(n) => n.sample(&mut self.rng),
+            Err(_) => f.speed_mean_m_s,
+        };
+        z.clamp(0.3, 2.5)
+    }
+
+    fn draw_gap(&mut self, fi: usize) -> f64 {
+        let rate_s = self.sc.flows[fi].rate_per_min / 60.0;
+        match Exp::new(rate_s) {
+            Ok(e) => e.sample(&mut self.rng),
+            Err(_) => f64::INFINITY,
+        }
+    }
+
+    fn sample_rect(&mut self, r: &Rect) -> V2 {
+        let x = r.min[0] + (r.max[0] - r.min[0]) * self.rng.random::<f64>();
+        let y = r.min[1] + (r.max[1] - r.min[1]) * self.rng.random::<f64>();
+        [x, y]
+    }
+
+    /// Whether a body of `radius` can appear at `p`: inside the bounds, clear of obstacles and of
+    /// every pedestrian by 5 cm.
+    fn fits(&self, p: V2, radius: f64) -> bool {
+        let b = &self.sc.bounds;
+        if p[0] < b.min[0] + radius
+            || p[1] < b.min[1] + radius
+            || p[0] > b.max[0] - radius
+            || p[1] > b.max[1] - radius
+        {
+            return false;
+        }
+        if self
+            .env
+            .obstacles
+            .iter()
+            .any(|o| o.distance(p) <= radius + 0.05)
+        {
+            return false;
+        }
+        self.agents
+            .iter()
+            .all(|a| norm(sub(a.state.pos, p)) > a.state.radius + radius + 0.05)
+    }
+
+    fn add_agent(&mut self, p: V2, vel: V2, radius: f64, v0: f64, flow: Option<(usize, usize)>) {
+        let (body, _) = self.world.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(rv(p))
+                .linvel(rv(vel))
+                .lock_rotations()
+                .can_sleep(false),
+            ColliderBuilder::ball(radius as f32)
+                .friction(0.0)
+                .restitution(0.0),
+        );
+        let state = AgentState {
+            id: self.next_id,
+            pos: p,
+            vel,
+            radius,
+            v0,
+            field: flow.map(|f| f.1),
+            home: p,
+        };
+        self.next_id += 1;
+        let t = self.time_s();
+        self.agents.push(Agent {
+            state,
+            body,
+            flow: flow.map(|f| f.0),
+            anchor: p,
+            anchor_t: t,
+        });
+    }
+
+    /// Spawns one walker of flow `fi` at `p`, already walking towards its waypoint.
+    fn spawn(&mut self, fi: usize, p: V2, v0: f64) {
+        let field = self.flows[fi].field;
+        let w = self.env.fields[field].waypoint(&self.env.raster, p);
+        let vel = scale(unit(sub(w, p)), v0);
+        let radius = self.sc.flows[fi].radius_m;
+        self.add_agent(p, vel, radius, v0, Some((fi, field)));
+        self.stats.spawned += 1;
+    }
+
+    /// Tries to place a group of `size` for flow `fi`; false if there is no room this step.
+    fn try_spawn_group(&mut self, fi: usize, size: u32) -> bool {
+        let sc = self.sc;
+        let f = &sc.flows[fi];
+        let radius = f.radius_m;
+        for _ in 0..10 {
+            let lead = match &f.origin {
+                Region::Rect(r) => self.sample_rect(r),
+                Region::Door { center, .. } => *center,
+            };
+            let field = self.flows[fi].field;
+            let e = unit(sub(
+                self.env.fields[field].waypoint(&self.env.raster, lead),
+                lead,
+            ));
+            let side = [-e[1], e[0]];
+            let step = match &f.origin {
+                // Out of a door the group files one behind the other.
+                Region::Door { .. } => scale(e, -(2.0 * radius + 0.15)),
+                Region::Rect(_) => scale(side, 2.0 * radius + 0.15),
+            };
+            let pts: Vec<V2> = (0..size)
+                .map(|k| {
+                    let n = k.div_ceil(2) as f64 * if k % 2 == 1 { 1.0 } else { -1.0 };
+                    match &f.origin {
+                        Region::Door { .. } => add(lead, scale(step, -(k as f64))),
+                        Region::Rect(_) => add(lead, scale(step, n)),
+                    }
+                })
+                .collect();
+            let ok = pts.iter().enumerate().all(|(k, p)| {
+                self.fits(*p, radius)
+                    && pts[..k]
+                        .iter()
+                        .all(|q| norm(sub(*p, *q)) > 2.0 * radius + 0.05)
+            });
+            if ok {
+                let v0 = self.draw_speed(fi);
+                for p in pts {
+                    self.spawn(fi, p, v0);
+                }
+                return true;
+            }
+            if matches!(f.origin, Region::Door { .. }) {
+                return false;
+            }
+        }
+        false
+    }
+
+    fn time_s(&self) -> f64 {
+        self.step as f64 * self.sc.timing.dt_s
+    }
+
+    fn arrivals(&mut self) {
+        let t = self.time_s();
+        for fi in 0..self.flows.len() {
+            while self.flows[fi].next_arrival_s <= t {
+                let size = match self.sc.flows[fi].groups.clone() {
+                    Some(g) if self.rng.random::<f64>() < g.fraction => {
+                        self.rng.random_range(g.min_size..=g.max_size)
+                    }
+                    _ => 1,
+                };
+                self.flows[fi].pending.push_back(size);
+                let gap = self.draw_gap(fi);
+                self.flows[fi].next_arrival_s += gap;
+            }
+            // At most three groups a step per flow find their place; the rest wait.
+            for _ in 0..3 {
+                let Some(&size) = self.flows[fi].pending.front() else {
+                    break;
+                };
+                if !self.try_spawn_group(fi, size) {
+                    break;
+                }
+                self.flows[fi].pending.pop_front();
+            }
+        }
+    }
+
+    /// Records the current positions as frame `sample · 10`.
+    fn record(&mut self, sample: i64) {
+        for a in &self.agents {
+            let round = |x: f64| (x * 1e4).round() / 1e4;
+            self.rows.push(Row {
+                frame: sample * 10,
+                ped: a.state.id,
+                x: round(a.state.pos[0]),
+                y: round(a.state.pos[1]),
+            });
+        }
+    }
+
+    /// Agents currently in the scene.
+    pub fn num_agents(&self) -> usize {
+        self.agents.len()
+    }
+
+    /// Advances one step (see the module doc).
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let dt = self.sc.timing.dt_s;
+        self.frozen.clear();
+        self.frozen.extend(self.agents.iter().map(|a| a.state));
+        let m = desired_velocities(&self.frozen, &self.env, dt, &mut self.grid, &mut self.vels);
+        self.stats.absorb(&m);
+        self.stats.agent_steps += self.agents.len() as u64;
+        for (a, v) in self.agents.iter().zip(&self.vels) {
+            if let Some(b) = self.world.bodies.get_mut(a.body) {
+                b.set_linvel(rv(*v), true);
+            }
+        }
+        self.world.step();
+        self.step += 1;
+        let t = self.time_s();
+        if !self.world.quarantine().is_empty() {
+            let who = self
+                .agents
+                .iter()
+                .find(|a| self.world.quarantine().bodies().contains(&a.body))
+                .map(|a| a.state.id)
+                .unwrap_or(0);
+            return Err(SimError::Blowup {
+                agent: who,
+                time_s: t,
+                what: "rapier quarantined a non-finite body".into(),
+            });
+        }
+        let b = self.sc.bounds;
+        let mut leave = Vec::new();
+        for (k, a) in self.agents.iter_mut().enumerate() {
+            let Some(body) = self.world.bodies.get(a.body) else {
+                continue;
+            };
+            let p = body.translation();
+            let v = body.linvel();
+            let pos = [p.x as f64, p.y as f64];
+            let vel = [v.x as f64, v.y as f64];
+            if !(pos[0].is_finite()
+                && pos[1].is_finite()
+                && vel[0].is_finite()
+                && vel[1].is_finite())
+            {
+                return Err(SimError::Blowup {
+                    agent: a.state.id,
+                    time_s: t,
+                    what: format!("non-finite state: position {pos:?}, velocity {vel:?}"),
+                });
+            }
+            if pos[0] < b.min[0] - OUT_OF_BOUNDS_M
+                || pos[1] < b.min[1] - OUT_OF_BOUNDS_M
+                || pos[0] > b.max[0] + OUT_OF_BOUNDS_M
+                || pos[1] > b.max[1] + OUT_OF_BOUNDS_M
+            {
+                return Err(SimError::Blowup {
+                    agent: a.state.id,
+                    time_s: t,
+                    what: format!("left the bounds {:?}–{:?} at {pos:?}", b.min, b.max),
+                });
+            }
+            a.state.pos = pos;
+            a.state.vel = vel;
+            if let Some(fi) = a.flow {
+                if self.sc.flows[fi].destination.reached(pos) {
+                    leave.push((k, false));
+                } else if t - a.anchor_t >= self.sc.timing.stuck_after_s {
+                    if norm(sub(pos, a.anchor)) < 0.5 {
+                        leave.push((k, true));
+                    } else {
+                        a.anchor = pos;
+                        a.anchor_t = t;
+                    }
+                }
+            }
+        }
+        for &(k, stuck) in leave.iter().rev() {
+            let a = self.agents.remove(k);
+            self.world.remove_body(a.body);
+            if stuck {
+                self.stats.stuck += 1;
+            } else {
+                self.stats.finished += 1;
+            }
+        }
+        self.arrivals();
+        Ok(())
+    }
+
+    /// Runs the whole scenario: warm-up, then the recorded duration, sampling every
+    /// `record_step_s`. `progress(step, total)` is called now and then.
+    pub fn run(
+        mut self,
+        progress: &mut dyn FnMut(u64, u64),
+    ) -> Result<(Vec<Row>, RunStats), SimError> {
+        let tm = self.sc.timing;
+        let warm = (tm.warmup_s / tm.dt_s).round() as u64;
+        let spr = tm.steps_per_record as u64;
+        let samples = ((tm.duration_s / tm.record_step_s) + 1e-9).floor() as u64;
+        let total = warm + samples * spr;
+        self.arrivals();
+        for s in 0..=total {
+            if s >= warm && (s - warm).is_multiple_of(spr) && (s - warm) / spr < samples {
+                self.record(((s - warm) / spr) as i64);
+            }
+            if s < total {
+                self.step()?;
+            }
+            if s % 50 == 0 {
+                progress(s, total);
+            }
+        }
+        progress(total, total);
+        self.stats.active_at_end = self.agents.len() as u64;
+        self.stats.waiting_at_end = self
+            .flows
+            .iter()
+            .map(|f| f.pending.iter().map(|&n| n as u64).sum::<u64>())
+            .sum();
+        self.stats.steps = total;
+        Ok((self.rows, self.stats))
+    }
+}

@@ -1,0 +1,237 @@
+//! Scenario files: parsing, validation (every problem at once), the committed JSON Schema, and
+//! `bench validate`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crowdbench::scenario::{ScenarioError, load_scenario, parse_scenario, schema_json};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn parse(text: &str) -> Result<crowdbench::scenario::Scenario, ScenarioError> {
+    parse_scenario(Path::new("t.json"), text.as_bytes())
+}
+
+const MINIMAL: &str = r#"{
+  "name": "mini", "seed": 3,
+  "bounds": {"min": [0, 0], "max": [10, 6]},
+  "flows": [{"origin": {"rect": [0, 0, 1, 6]}, "destination": {"rect": [9, 0, 10, 6]}, "rate_per_min": 30}]
+}"#;
+
+#[test]
+fn schema_does_not_drift() {
+    // Regenerate with: UPDATE_SCHEMA=1 cargo test --release schema_does_not_drift
+    let path = root().join("scenarios/scenario.schema.json");
+    let fresh = schema_json();
+    if std::env::var_os("UPDATE_SCHEMA").is_some() {
+        std::fs::write(&path, &fresh).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        committed == fresh,
+        "scenarios/scenario.schema.json is out of date; regenerate with UPDATE_SCHEMA=1 cargo test --release schema_does_not_drift"
+    );
+}
+
+#[test]
+fn defaults_are_helbing_molnar() {
+    let s = parse(MINIMAL).unwrap();
+    let f = s.social_force;
+    assert_eq!(
+        (f.tau_s, f.v_max_factor, f.ped_v0_m2_s2, f.ped_sigma_m),
+        (0.5, 1.3, 2.1, 0.3)
+    );
+    assert_eq!(
+        (
+            f.obstacle_u0_m2_s2,
+            f.obstacle_r_m,
+            f.fov_deg,
+            f.fov_outside_weight
+        ),
+        (10.0, 0.2, 200.0, 0.5)
+    );
+    assert_eq!(
+        (s.flows[0].speed_mean_m_s, s.flows[0].speed_std_m_s),
+        (1.34, 0.26)
+    );
+    assert_eq!(
+        (
+            s.timing.dt_s,
+            s.timing.record_step_s,
+            s.timing.steps_per_record
+        ),
+        (0.04, 0.4, 10)
+    );
+    assert_eq!((s.split.train, s.split.val, s.split.test), (0.7, 0.1, 0.2));
+    assert_eq!((s.protocol.obs, s.protocol.pred), (8, 12));
+}
+
+#[test]
+fn unknown_field_gives_line_and_column() {
+    // A later stage's section (`training`) is not part of the format yet.
+    let text = "{\n  \"name\": \"x\",\n  \"seed\": 1,\n  \"trainng\": {}\n}";
+    match parse(text) {
+        Err(ScenarioError::Parse {
+            line,
+            column,
+            message,
+            ..
+        }) => {
+            assert_eq!(line, 4, "{message}");
+            assert!(column > 0);
+            assert!(message.contains("unknown field `trainng`"), "{message}");
+        }
+        other => panic!("expected a parse error, got {other:?}"),
+    }
+}
+
+#[test]
+fn every_problem_is_reported_at_once() {
+    let text = r#"{
+      "name": "Bad Name", "seed": 1,
+      "bounds": {"min": [0, 0], "max": [10, 6]},
+      "real": "hotle",
+      "obstacles": [
+        {"kind": "lamp_post", "center": [5, 3], "radius_m": 0},
+        {"kind": "bench", "center": [2, 2], "size_m": [-1, 0.5]},
+        {"kind": "building", "points": [[0, 0], [1, 1]]},
+        {"kind": "shop_entrance", "label": "shop", "points": [[0, 6], [1, 6]], "door_at_m": 0.5, "door_width_m": 2}
+      ],
+      "flows": [{"origin": {"rect": [-5, 0, 1, 6]}, "destination": {"rect": [9, 0, 8, 6]}, "rate_per_min": -1}],
+      "simulation": {"dt_s": 0.03},
+      "split": {"train": 0.8, "val": 0.1, "test": 0.2}
+    }"#;
+    let Err(ScenarioError::Invalid(e)) = parse(text) else {
+        panic!("expected validation problems")
+    };
+    let ats: Vec<&str> = e.problems.iter().map(|p| p.at.as_str()).collect();
+    for want in [
+        "name",
+        "real",
+        "obstacles[0].radius_m",
+        "obstacles[1].size_m[0]",
+        "obstacles[2].points",
+        "obstacles[3].door_width_m",
+        "flows[0].rate_per_min",
+        "simulation.record_step_s",
+        "split",
+    ] {
+        assert!(ats.contains(&want), "missing {want} in {ats:?}");
+    }
+    let msg = e.to_string();
+    assert!(msg.contains("t.json"), "{msg}");
+    assert!(
+        msg.contains("found 0, expected a radius in metres (> 0)"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn regions_outside_bounds_or_inside_obstacles_are_errors() {
+    let text = r#"{
+      "name": "r", "seed": 1,
+      "bounds": {"min": [0, 0], "max": [10, 6]},
+      "obstacles": [{"kind": "building", "points": [[8, 0], [10, 0], [10, 6], [8, 6]]}],
+      "flows": [
+        {"origin": {"rect": [-1, 0, 1, 6]}, "destination": {"rect": [8.5, 1, 9.5, 5]}, "rate_per_min": 10},
+        {"origin": {"rect": [0, 0, 1, 6]}, "destination": {"door": "nowhere"}, "rate_per_min": 10}
+      ]
+    }"#;
+    let Err(ScenarioError::Invalid(e)) = parse(text) else {
+        panic!("expected validation problems")
+    };
+    let got: Vec<(String, String)> = e
+        .problems
+        .iter()
+        .map(|p| (p.at.clone(), p.expected.clone()))
+        .collect();
+    assert!(
+        got.iter()
+            .any(|(a, x)| a == "flows[0].origin.rect" && x.contains("inside the bounds")),
+        "{got:?}"
+    );
+    assert!(
+        got.iter()
+            .any(|(a, x)| a == "flows[0].destination.rect" && x.contains("inside or on obstacles")),
+        "{got:?}"
+    );
+    assert!(
+        got.iter()
+            .any(|(a, x)| a == "flows[1].destination.door" && x.contains("shop_entrance")),
+        "{got:?}"
+    );
+}
+
+#[test]
+fn shipped_scenarios_are_valid() {
+    let mut files = Vec::new();
+    for dir in ["scenarios", "scenarios/stress"] {
+        for e in std::fs::read_dir(root().join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "json")
+                && !p.to_string_lossy().ends_with(".schema.json")
+            {
+                files.push(p);
+            }
+        }
+    }
+    assert!(files.len() >= 7, "{files:?}");
+    for f in files {
+        let s = load_scenario(&f).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            f.file_stem().unwrap().to_string_lossy(),
+            s.name,
+            "scenario name matches its file"
+        );
+    }
+}
+
+fn bench() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_bench"))
+}
+
+#[test]
+fn cli_validate_typo_exits_2_with_line_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("typo.json");
+    std::fs::write(&f, MINIMAL.replace("\"seed\"", "\"sed\"")).unwrap();
+    let out = bench().arg("validate").arg(&f).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("typo.json: line 2, column"), "{err}");
+    assert!(err.contains("unknown field `sed`"), "{err}");
+}
+
+#[test]
+fn cli_validate_ok_and_simulate_bad_input_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("mini.json");
+    std::fs::write(&good, MINIMAL).unwrap();
+    let out = bench().arg("validate").arg(&good).output().unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bad = dir.path().join("bad.json");
+    std::fs::write(
+        &bad,
+        MINIMAL.replace("\"rate_per_min\": 30", "\"rate_per_min\": -30"),
+    )
+    .unwrap();
+    let ds = dir.path().join("out");
+    let out = bench()
+        .arg("simulate")
+        .arg(&bad)
+        .arg("--out")
+        .arg(&ds)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("flows[0].rate_per_min: found -30"), "{err}");
+    assert!(!ds.exists());
+}

@@ -1,0 +1,4 @@
+//! The integration tests, one module per pipeline stage (ripgrep's layout).
+
+mod scenario;
+mod sim;
