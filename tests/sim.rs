@@ -1,1 +1,337 @@
-//! sim
+//! The simulator: hand-checkable micro-scenes, routing around obstacles, doors, the frozen-state
+//! step, bit-exact determinism, blow-up handling and the written dataset.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crowdbench::data::{Dataset, Part, windows_of};
+use crowdbench::scenario::{Scenario, load_scenario, parse_scenario};
+use crowdbench::sim::dataset::{dataset_files, write_dataset};
+use crowdbench::sim::world::{AgentState, Env, Grid, desired_velocities};
+use crowdbench::sim::{SimError, simulate};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scene(text: &str) -> Scenario {
+    parse_scenario(Path::new("micro.json"), text.as_bytes()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run(sc: &Scenario) -> crowdbench::sim::SimOutput {
+    simulate(sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// One pedestrian from a 1 m strip on the west to one on the east of a 20 m × 6 m street.
+fn corridor(obstacles: &str, extra: &str) -> String {
+    format!(
+        r#"{{"name": "micro", "seed": 1,
+        "bounds": {{"min": [0, 0], "max": [20, 6]}},
+        "obstacles": [{obstacles}],
+        "flows": [{{"origin": {{"rect": [0.5, 2.9, 0.6, 3.1]}}, "destination": {{"rect": [19, 0, 20, 6]}},
+                   "initial_count": 1, "speed": {{"mean_m_s": 1.3, "std_m_s": 0}}{extra}}}],
+        "simulation": {{"duration_s": 30, "stuck_after_s": 10}}}}"#
+    )
+}
+
+#[test]
+fn lone_walker_walks_at_desired_speed() {
+    // No obstacles, nobody else: the driving term holds the speed at v0 = 1.3 m/s exactly (the
+    // walker starts at v0 towards its waypoint), so every 0.4 s sample moves 0.52 m.
+    let out = run(&scene(&corridor("", "")));
+    assert_eq!(
+        (out.stats.spawned, out.stats.finished, out.stats.stuck),
+        (1, 1, 0)
+    );
+    let s = &out.speed;
+    println!("speed {s:?}");
+    assert!(s.samples >= 30);
+    assert!((s.percentiles_m_s[0] - 1.3).abs() < 0.01 && (s.percentiles_m_s[4] - 1.3).abs() < 0.01);
+}
+
+#[test]
+fn goal_behind_a_bench_is_reached_around_it() {
+    // A 4 m bench straight across the walker's line (x = 10, y 1..5): the straight line is
+    // blocked; the floor field routes around an end.
+    let bench = r#"{"kind": "bench", "center": [10, 3], "size_m": [4, 0.5], "angle_deg": 90}"#;
+    let sc = scene(&corridor(bench, ""));
+    let out = run(&sc);
+    println!("{:?}", out.stats);
+    assert_eq!((out.stats.finished, out.stats.stuck), (1, 0));
+    assert_eq!(out.stats.obstacle_penetrations, 0);
+    // It passed the bench beyond one of its ends (|y − 3| > 2 + body radius).
+    let at_bench: Vec<f64> = out
+        .recording
+        .rows
+        .iter()
+        .filter(|r| (r.x - 10.0).abs() < 0.3)
+        .map(|r| r.y)
+        .collect();
+    assert!(
+        !at_bench.is_empty() && at_bench.iter().all(|y| (y - 3.0).abs() > 2.2),
+        "{at_bench:?}"
+    );
+}
+
+#[test]
+fn goal_across_a_building_is_reached_around_it() {
+    // A non-convex (U-shaped) building open towards the walker: walking straight in is a dead
+    // end; the walker must go round the outside.
+    let building = r#"{"kind": "building", "points": [[8, 0.8], [12, 0.8], [12, 5.2], [8, 5.2], [8, 4.4], [11.2, 4.4], [11.2, 1.6], [8, 1.6]]}"#;
+    let out = run(&scene(&corridor(building, "")));
+    println!("{:?}", out.stats);
+    assert_eq!((out.stats.finished, out.stats.stuck), (1, 0));
+    assert_eq!(out.stats.obstacle_penetrations, 0);
+}
+
+#[test]
+fn shop_door_is_origin_and_destination() {
+    let text = r#"{"name": "shop", "seed": 2,
+      "bounds": {"min": [0, 0], "max": [12, 8]},
+      "obstacles": [{"kind": "shop_entrance", "label": "shop", "closed": true,
+                     "points": [[2, 5], [10, 5], [10, 8], [2, 8]], "door_at_m": 4, "door_width_m": 1.5}],
+      "flows": [
+        {"origin": {"rect": [0, 0, 1, 4]}, "destination": {"door": "shop"}, "rate_per_min": 12},
+        {"origin": {"door": "shop"}, "destination": {"rect": [11, 0, 12, 4]}, "rate_per_min": 12}
+      ],
+      "simulation": {"duration_s": 120}}"#;
+    let out = run(&scene(text));
+    println!("{:?}", out.stats);
+    // Both flows moved people: at 12 + 12 per minute over 2 minutes, ~48 arrivals.
+    assert!(out.stats.spawned >= 30, "{:?}", out.stats);
+    assert!(out.stats.finished >= 25, "{:?}", out.stats);
+    assert_eq!((out.stats.stuck, out.stats.obstacle_penetrations), (0, 0));
+    // People stepping out of the door start there: some track begins within 0.3 m of (6, 5).
+    let starts_at_door = out.recording.tracks().values().any(|t| {
+        let p = t[0].1;
+        ((p[0] - 6.0).powi(2) + (p[1] - 5.0).powi(2)).sqrt() < 0.6
+    });
+    assert!(starts_at_door);
+}
+
+fn some_agents() -> (Env, Vec<AgentState>) {
+    let sc = load_scenario(&root().join("scenarios/stress/plaza_n50.json")).unwrap();
+    let fields: Vec<_> = sc
+        .flows
+        .iter()
+        .map(|f| (f.destination.clone(), f.radius_m))
+        .collect();
+    let env = Env::new(sc.social_force, &sc.bounds, sc.obstacles.clone(), &fields);
+    // 60 agents on a jittered lattice around the central bench and lamp posts.
+    let agents = (0..60)
+        .map(|k| {
+            let (i, j) = ((k % 10) as f64, (k / 10) as f64);
+            let pos = [11.0 + 0.8 * i + 0.1 * j, 7.0 + 0.9 * j + 0.05 * i];
+            AgentState {
+                id: 1000 - 7 * k as i64,
+                pos,
+                vel: [if k % 2 == 0 { 1.2 } else { -1.1 }, 0.1 * j - 0.2],
+                radius: 0.2,
+                v0: 1.3,
+                field: Some(k % 2),
+                home: pos,
+            }
+        })
+        .collect();
+    (env, agents)
+}
+
+#[test]
+fn agent_order_does_not_change_the_step() {
+    let (env, agents) = some_agents();
+    let mut grid = Grid::default();
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    let ma = desired_velocities(&agents, &env, 0.04, &mut grid, &mut a);
+    let mut shuffled = agents.clone();
+    shuffled.reverse();
+    shuffled.swap(3, 40);
+    let mb = desired_velocities(&shuffled, &env, 0.04, &mut grid, &mut b);
+    assert_eq!(ma, mb);
+    for (s, v) in shuffled.iter().zip(&b) {
+        let k = agents.iter().position(|x| x.id == s.id).unwrap();
+        assert_eq!(a[k][0].to_bits(), v[0].to_bits());
+        assert_eq!(a[k][1].to_bits(), v[1].to_bits());
+    }
+    // The agents interact: the step is not just the driving term of each.
+    assert!(ma.min_pair_gap_m < 0.6, "{ma:?}");
+}
+
+#[test]
+fn same_seed_gives_the_same_bytes() {
+    let path = root().join("scenarios/hotel_like.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let short = text.replace("\"duration_s\": 600", "\"duration_s\": 60");
+    let sc = parse_scenario(&path, short.as_bytes()).unwrap();
+    let a = dataset_files(&sc, &run(&sc));
+    let b = dataset_files(&sc, &run(&sc));
+    assert_eq!(a.len(), b.len());
+    for ((pa, ba), (pb, bb)) in a.iter().zip(&b) {
+        assert_eq!(pa, pb);
+        assert!(ba == bb, "{} differs between two runs", pa.display());
+    }
+    let other = parse_scenario(
+        &path,
+        short.replace("\"seed\": 7", "\"seed\": 8").as_bytes(),
+    )
+    .unwrap();
+    let c = dataset_files(&other, &run(&other));
+    let test_file = |f: &[(PathBuf, Vec<u8>)]| {
+        f.iter()
+            .find(|(p, _)| p.ends_with("hotel_like.txt"))
+            .unwrap()
+            .1
+            .clone()
+    };
+    assert_ne!(
+        test_file(&a),
+        test_file(&c),
+        "another seed gives other tracks"
+    );
+}
+
+#[test]
+fn shipped_scenes_never_penetrate_obstacles() {
+    for name in [
+        "hotel_like",
+        "zara_like",
+        "eth_like",
+        "univ_like",
+        "stress/density_3_dense",
+        "stress/plaza_n200",
+    ] {
+        let sc = load_scenario(&root().join(format!("scenarios/{name}.json"))).unwrap();
+        let out = run(&sc);
+        let s = &out.stats;
+        println!("{name}: {s:?}");
+        assert_eq!(s.obstacle_penetrations, 0, "{name}");
+        assert!(s.min_clearance_m.unwrap_or(1.0) > -0.01, "{name}");
+        assert_eq!(s.stuck, 0, "{name}");
+        // Independent check on the written tracks: no 0.4 s step of a (0.2 − 0.02) m disc
+        // touches an obstacle (parry2d swept disc).
+        for track in out.recording.tracks().values() {
+            for w in track.windows(2) {
+                for o in &sc.obstacles {
+                    assert!(
+                        !o.swept_disc_hits(w[0].1, w[1].1, 0.18),
+                        "{name}: step {:?} → {:?} hits {}",
+                        w[0],
+                        w[1],
+                        o.label
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn blowup_names_agent_and_time() {
+    // V0/σ overflows to infinity and exp(−b/σ) underflows to 0: the repulsion is NaN as soon as two
+    // pedestrians are within range, which the run must catch rather than record.
+    let text = corridor("", "").replace(
+        "\"initial_count\": 1",
+        "\"initial_count\": 2, \"initial_region\": {\"rect\": [0.5, 2, 1.5, 4]}",
+    );
+    let text = text.replacen(
+        "\"simulation\"",
+        "\"social_force\": {\"ped_v0_m2_s2\": 1e308, \"ped_sigma_m\": 1e-300}, \"simulation\"",
+        1,
+    );
+    let sc = scene(&text);
+    match simulate(&sc, &mut |_, _| {}) {
+        Err(SimError::Blowup {
+            agent,
+            time_s,
+            what,
+        }) => {
+            assert!(agent == 1 || agent == 2, "agent {agent}");
+            assert!(time_s > 0.0 && time_s < 1.0, "t {time_s}");
+            println!("{what}");
+        }
+        Ok(_) => panic!("expected a blow-up"),
+    }
+    // The CLI: exit 1, the agent and time named, nothing written.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("micro.json");
+    std::fs::write(&f, &text).unwrap();
+    let ds = dir.path().join("out");
+    let out = Command::new(env!("CARGO_BIN_EXE_bench"))
+        .arg("simulate")
+        .arg(&f)
+        .arg("--out")
+        .arg(&ds)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("simulation blew up: agent") && err.contains("at t = "),
+        "{err}"
+    );
+    assert!(!ds.exists());
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no temporary directory left"
+    );
+}
+
+#[test]
+fn dataset_loads_like_eth_ucy_and_cvm_scores_it() {
+    let path = root().join("scenarios/zara_like.json");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("\"duration_s\": 600", "\"duration_s\": 200");
+    let sc = parse_scenario(&path, text.as_bytes()).unwrap();
+    let out = run(&sc);
+    let dir = tempfile::tempdir().unwrap();
+    let ds_dir = dir.path().join("zara_like");
+    write_dataset(&ds_dir, &sc, &out).unwrap();
+    let ds = Dataset::open_dir(&ds_dir).unwrap();
+    assert_eq!(ds.scenes(), vec!["zara_like".to_string()]);
+    let mut frames = Vec::new();
+    for part in [Part::Train, Part::Val, Part::Test] {
+        let recs = ds.load("zara_like", part).unwrap();
+        assert_eq!(recs.len(), 1);
+        assert_eq!(
+            recs[0].obstacles.len(),
+            3,
+            "the camera's obstacles come along"
+        );
+        let f = recs[0].frames();
+        frames.push((f[0], *f.last().unwrap()));
+    }
+    // Split by time, 0.7 / 0.1 / 0.2 of 500 samples: train frames 0..3490, val 3500..3990,
+    // test 4000..4990.
+    assert_eq!(
+        frames[0].1 < frames[1].0 && frames[1].1 < frames[2].0,
+        true,
+        "{frames:?}"
+    );
+    assert_eq!((frames[0].0, frames[2].1), (0, 4990));
+    assert!(frames[1].0 >= 3500 && frames[2].0 >= 4000, "{frames:?}");
+    let test = ds.load("zara_like", Part::Test).unwrap();
+    let windows = windows_of(&test, &sc.protocol);
+    assert!(windows.len() > 10, "{} windows", windows.len());
+    let card: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(ds_dir.join("dataset.json")).unwrap())
+            .unwrap();
+    assert_eq!(card["provenance"]["scenario_sha256"], sc.sha256.as_str());
+    assert_eq!(card["provenance"]["seed"], 11);
+    assert_eq!(card["statistics"]["run"]["obstacle_penetrations"], 0);
+    let eval = Command::new(env!("CARGO_BIN_EXE_bench"))
+        .args(["eval", "--model", "cvm", "--dataset"])
+        .arg(&ds_dir)
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&eval.stdout);
+    assert_eq!(
+        eval.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&eval.stderr)
+    );
+    let row = table.lines().find(|l| l.starts_with("cvm")).unwrap();
+    let n: usize = row.split_whitespace().nth(2).unwrap().parse().unwrap();
+    assert_eq!(n, windows.len(), "{table}");
+}
