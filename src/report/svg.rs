@@ -1,5 +1,6 @@
 //! A plain SVG picture of a scene (no font or system libraries needed): bounds, obstacles by
-//! kind, doors, flow regions and every recorded track.
+//! kind, doors (orange circles), origin (green) and destination (red) rectangles, standing groups
+//! (dashed orange circles) and every recorded track (one colour per pedestrian).
 
 use std::fmt::Write;
 
@@ -123,6 +124,15 @@ pub fn scene_svg(sc: &Scenario, rec: &Recording) -> String {
                 0.5 * door.width_m * s
             );
         }
+    }
+    for g in &sc.standing_groups {
+        let _ = writeln!(
+            o,
+            r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="#e65100" stroke-width="1.5" stroke-dasharray="4 3"/>"##,
+            x(g.center[0]),
+            y(g.center[1]),
+            (g.spread_m + g.radius_m) * s
+        );
     }
     let _ = writeln!(o, "</svg>");
     o
