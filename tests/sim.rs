@@ -303,9 +303,8 @@ fn dataset_loads_like_eth_ucy_and_cvm_scores_it() {
     }
     // Split by time, 0.7 / 0.1 / 0.2 of 500 samples: train frames 0..3490, val 3500..3990,
     // test 4000..4990.
-    assert_eq!(
+    assert!(
         frames[0].1 < frames[1].0 && frames[1].1 < frames[2].0,
-        true,
         "{frames:?}"
     );
     assert_eq!((frames[0].0, frames[2].1), (0, 4990));
