@@ -114,6 +114,8 @@ fn every_problem_is_reported_at_once() {
         "obstacles[1].size_m[0]",
         "obstacles[2].points",
         "obstacles[3].door_width_m",
+        "flows[0].origin.rect",
+        "flows[0].destination.rect",
         "flows[0].rate_per_min",
         "simulation.record_step_s",
         "split",

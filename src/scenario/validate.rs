@@ -61,6 +61,7 @@ fn region(
     r: &RegionSpec,
     bounds: &Rect,
     obstacles: &[Obstacle],
+    obstacles_ok: bool,
     radius: f64,
 ) -> Option<Region> {
     match (&r.rect, &r.door) {
@@ -97,15 +98,17 @@ fn region(
                 );
                 return None;
             }
-            // A 7 × 7 lattice over the rectangle: at least one point must fit a body.
-            let any_free = (0..49).any(|k| {
-                let (i, j) = ((k % 7) as f64 / 6.0, (k / 7) as f64 / 6.0);
-                let p = [
-                    rect.min[0] + i * (rect.max[0] - rect.min[0]),
-                    rect.min[1] + j * (rect.max[1] - rect.min[1]),
-                ];
-                free(p, radius, bounds, obstacles)
-            });
+            // A 7 × 7 lattice over the rectangle: at least one point must fit a body. (Skipped
+            // while some obstacle is invalid: its problem is reported already.)
+            let any_free = !obstacles_ok
+                || (0..49).any(|k| {
+                    let (i, j) = ((k % 7) as f64 / 6.0, (k / 7) as f64 / 6.0);
+                    let p = [
+                        rect.min[0] + i * (rect.max[0] - rect.min[0]),
+                        rect.min[1] + j * (rect.max[1] - rect.min[1]),
+                    ];
+                    free(p, radius, bounds, obstacles)
+                });
             if !any_free {
                 c.push(
                     &at,
@@ -123,6 +126,8 @@ fn region(
                 .enumerate()
                 .find(|(_, o)| o.kind == ObstacleKind::ShopEntrance && &o.label == label);
             match found {
+                // The shop itself may be the invalid obstacle; its problem is reported already.
+                None if !obstacles_ok => None,
                 None => {
                     let known: Vec<&str> = obstacles
                         .iter()
@@ -246,7 +251,7 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
         } else {
             0.2
         };
-        let geometry_ok = bounds_ok && n_valid_obstacles;
+        let geometry_ok = bounds_ok;
         let origin = geometry_ok
             .then(|| {
                 region(
@@ -255,6 +260,7 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
                     &f.origin,
                     &bounds,
                     &obstacles,
+                    n_valid_obstacles,
                     radius,
                 )
             })
@@ -267,6 +273,7 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
                     &f.destination,
                     &bounds,
                     &obstacles,
+                    n_valid_obstacles,
                     radius,
                 )
             })
@@ -303,6 +310,7 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
                         r,
                         &bounds,
                         &obstacles,
+                        n_valid_obstacles,
                         radius,
                     )
                 })
