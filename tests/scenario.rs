@@ -236,4 +236,52 @@ fn cli_validate_ok_and_simulate_bad_input_writes_nothing() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("flows[0].rate_per_min: found -30"), "{err}");
     assert!(!ds.exists());
+    // An occupied directory that is not a dataset is refused before anything runs, and kept.
+    let occupied = dir.path().join("notes");
+    std::fs::create_dir(&occupied).unwrap();
+    std::fs::write(occupied.join("keep.txt"), "mine").unwrap();
+    let out = bench()
+        .arg("simulate")
+        .arg(&good)
+        .arg("--out")
+        .arg(&occupied)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(occupied.join("keep.txt")).unwrap(),
+        "mine"
+    );
+    // A fresh directory gets a dataset, and a second run replaces it.
+    let fresh = dir.path().join("mini_ds");
+    for _ in 0..2 {
+        let out = bench()
+            .arg("simulate")
+            .arg(&good)
+            .arg("--out")
+            .arg(&fresh)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(fresh.join("dataset.json").is_file());
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(
+        leftovers.is_empty(),
+        "temporary directories left: {leftovers:?}"
+    );
 }

@@ -9,7 +9,8 @@ use anyhow::Context;
 use clap::Args;
 
 use crate::scenario::load_scenario;
-use crate::sim::{Simulation, dataset::write_dataset, finish};
+use crate::sim::dataset::{replaceable, write_dataset};
+use crate::sim::{Simulation, finish};
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -26,6 +27,13 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("datasets/synthetic").join(&sc.name));
+    if !replaceable(&out_dir) {
+        return Err(super::UsageError(format!(
+            "--out {}: exists and is neither empty nor a dataset (no dataset.json); expected a new directory or an earlier dataset to replace",
+            out_dir.display()
+        ))
+        .into());
+    }
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(1);
         b.set_style(

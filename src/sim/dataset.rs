@@ -31,6 +31,23 @@ pub enum WriteError {
         #[source]
         source: std::io::Error,
     },
+    #[error(
+        "{path}: exists and is not a dataset (no dataset.json) nor empty; expected a new or dataset directory to replace"
+    )]
+    Occupied { path: PathBuf },
+}
+
+/// Whether `dir` may be replaced by a dataset: it does not exist, is an empty directory, or holds
+/// a `dataset.json` (an earlier dataset). Anything else is refused, never deleted.
+pub fn replaceable(dir: &Path) -> bool {
+    if !dir.exists() {
+        return true;
+    }
+    if !dir.is_dir() {
+        return false;
+    }
+    dir.join("dataset.json").is_file()
+        || std::fs::read_dir(dir).is_ok_and(|mut entries| entries.next().is_none())
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
@@ -146,8 +163,14 @@ pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> 
 }
 
 /// Writes the dataset to `out_dir`: into `<out_dir>.tmp-<pid>` first, then renamed into place
-/// (an existing dataset there is replaced only once the new one is complete).
+/// (an existing dataset there is replaced only once the new one is complete; a directory that
+/// is neither empty nor a dataset is refused).
 pub fn write_dataset(out_dir: &Path, sc: &Scenario, out: &SimOutput) -> Result<(), WriteError> {
+    if !replaceable(out_dir) {
+        return Err(WriteError::Occupied {
+            path: out_dir.to_path_buf(),
+        });
+    }
     let files = dataset_files(sc, out);
     let name = out_dir
         .file_name()
