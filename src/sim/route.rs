@@ -276,3 +276,49 @@ fn clear_line(raster: &Raster, a: V2, b: V2, need: f32) -> bool {
         raster.clearance[raster.cell(p)] >= need
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{Geometry, ObstacleKind};
+
+    fn wall(a: V2, b: V2) -> Obstacle {
+        Obstacle::new(
+            ObstacleKind::Wall,
+            "w".into(),
+            Geometry::Walls {
+                chains: vec![vec![a, b]],
+            },
+            None,
+        )
+    }
+
+    #[test]
+    fn field_routes_through_the_gap_in_a_wall() {
+        // A 10 m × 10 m room split by a wall at x = 5 with a 2 m gap at y 4..6; the goal is the
+        // strip x ≥ 9. From (1, 1) the shortest walk passes the gap's lower end (5, 4.22) (wall
+        // end + body radius): |(1,1)→(5,4.22)| + 4 = 5.14 + 4 = 9.14 m, which the 8-connected,
+        // comfort-weighted field may exceed by ~10 %; the first waypoint lies up towards the
+        // gap, not east into the wall.
+        let bounds = Rect {
+            min: [0.0, 0.0],
+            max: [10.0, 10.0],
+        };
+        let obstacles = vec![wall([5.0, 0.0], [5.0, 4.0]), wall([5.0, 6.0], [5.0, 10.0])];
+        let raster = Raster::new(&bounds, &obstacles);
+        let goal = Region::Rect(Rect {
+            min: [9.0, 0.0],
+            max: [10.0, 10.0],
+        });
+        let field = Field::new(&raster, &goal, 0.2);
+        let d = field.dist[raster.cell([1.0, 1.0])] as f64 * raster.cell_m;
+        assert!((9.1..10.5).contains(&d), "walking distance {d}");
+        let w = field.waypoint(&raster, [1.0, 1.0]);
+        assert!(w[0] <= 5.0 && w[1] > 1.5, "waypoint {w:?}");
+        // Behind the wall, right next to it, the way round is long; the straight line would be 0.8 m.
+        let behind = field.dist[raster.cell([4.6, 1.0])] as f64 * raster.cell_m;
+        assert!(behind > 8.0, "{behind}");
+        // Cells a body cannot occupy are unreachable.
+        assert!(field.dist[raster.cell([5.0, 2.0])].is_infinite());
+    }
+}
