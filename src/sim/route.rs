@@ -33,6 +33,9 @@ pub struct Raster {
     pub ny: usize,
     /// Distance from each cell centre to the nearest obstacle, capped at 5 m.
     pub clearance: Vec<f32>,
+    /// The same, counting the edge of the bounds as an obstacle too: paths keep off the
+    /// invisible frame where there is room (cost and sight lines), but the edge blocks nothing.
+    pub comfort: Vec<f32>,
 }
 
 impl Raster {
@@ -46,6 +49,7 @@ impl Raster {
         let ny = (h / cell_m).ceil().max(1.0) as usize;
         let boxes: Vec<[f64; 4]> = obstacles.iter().map(|o| o.bounds()).collect();
         let mut clearance = vec![5.0f32; nx * ny];
+        let mut comfort = vec![5.0f32; nx * ny];
         for j in 0..ny {
             for i in 0..nx {
                 let p = [
@@ -61,6 +65,12 @@ impl Raster {
                     }
                 }
                 clearance[j * nx + i] = c as f32;
+                let edge = (p[0] - bounds.min[0])
+                    .min(bounds.max[0] - p[0])
+                    .min(p[1] - bounds.min[1])
+                    .min(bounds.max[1] - p[1])
+                    .max(0.0);
+                comfort[j * nx + i] = c.min(edge) as f32;
             }
         }
         Raster {
@@ -69,6 +79,7 @@ impl Raster {
             nx,
             ny,
             clearance,
+            comfort,
         }
     }
 
@@ -116,7 +127,7 @@ impl Field {
         let hard = radius_m as f32 + 0.02;
         let blocked: Vec<bool> = raster.clearance.iter().map(|&c| c < hard).collect();
         let cost: Vec<f32> = raster
-            .clearance
+            .comfort
             .iter()
             .map(|&c| {
                 let excess = (c as f64 - radius_m) / COMFORT_M;
@@ -212,7 +223,7 @@ impl Field {
                 if !dist[c].is_finite() {
                     return [p[0] as f32, p[1] as f32];
                 }
-                let need = sight.min(raster.clearance[c]);
+                let need = sight.min(raster.comfort[c]);
                 let mut best = next[c];
                 let mut cur = next[c];
                 for _ in 0..LOOKAHEAD {
@@ -266,14 +277,14 @@ impl Field {
     }
 }
 
-/// Whether every cell along `a`–`b` (sampled every half cell) has clearance ≥ `need`.
+/// Whether every cell along `a`–`b` (sampled every half cell) has comfort clearance ≥ `need`.
 fn clear_line(raster: &Raster, a: V2, b: V2, need: f32) -> bool {
     let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
     let k = (len / (0.5 * raster.cell_m)).ceil() as usize;
     (0..=k).all(|s| {
         let t = if k == 0 { 0.0 } else { s as f64 / k as f64 };
         let p = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
-        raster.clearance[raster.cell(p)] >= need
+        raster.comfort[raster.cell(p)] >= need
     })
 }
 
