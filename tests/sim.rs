@@ -334,3 +334,26 @@ fn dataset_loads_like_eth_ucy_and_cvm_scores_it() {
     let n: usize = row.split_whitespace().nth(2).unwrap().parse().unwrap();
     assert_eq!(n, windows.len(), "{table}");
 }
+
+#[test]
+fn walker_who_cannot_reach_the_goal_is_counted_stuck() {
+    // The destination lies inside a closed box of walls (no door): the walker presses against the
+    // wall, moves less than 0.5 m in 10 s (`stuck_after_s`), and is removed and counted.
+    let walls = r#"{"kind": "wall", "points": [[14, 1], [18, 1], [18, 5], [14, 5], [14, 1]]}"#;
+    let text = corridor(walls, "").replace("[19, 0, 20, 6]", "[15, 2, 17, 4]");
+    let out = run(&scene(&text));
+    println!("{:?}", out.stats);
+    assert_eq!(
+        (out.stats.spawned, out.stats.finished, out.stats.stuck),
+        (1, 0, 1)
+    );
+    assert_eq!(out.stats.obstacle_penetrations, 0);
+    assert_eq!(out.stats.unreachable_flows, vec!["flow0".to_string()]);
+    // A reachable goal is not flagged.
+    assert!(
+        run(&scene(&corridor("", "")))
+            .stats
+            .unreachable_flows
+            .is_empty()
+    );
+}

@@ -89,6 +89,12 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<ExitCode> {
         s.pairwise_overlaps,
         s.penetration_tol_m
     );
+    if !s.unreachable_flows.is_empty() {
+        eprintln!(
+            "  warning: no walkable route from origin to destination for flows {:?}",
+            s.unreachable_flows
+        );
+    }
     eprintln!(
         "wrote {} ({} rows, {} pedestrians)",
         out_dir.display(),

@@ -56,6 +56,9 @@ pub struct RunStats {
     /// Pair-steps overlapping by more than `penetration_tol_m`.
     pub pairwise_overlaps: u64,
     pub penetration_tol_m: f64,
+    /// Flows whose destination cannot be reached from (the middle of) their origin: their
+    /// walkers end up stuck.
+    pub unreachable_flows: Vec<String>,
 }
 
 impl RunStats {

@@ -413,6 +413,17 @@ impl<'a> Simulation<'a> {
             stats: RunStats::default(),
             rows: Vec::new(),
         };
+        for (f, st) in sc.flows.iter().zip(&sim.flows) {
+            let from = match &f.origin {
+                Region::Rect(r) => r.center(),
+                Region::Door { center, .. } => *center,
+            };
+            let field = &sim.env.fields[st.field];
+            let c = sim.env.raster.cell(from);
+            if !field.dist[c].is_finite() && field.waypoint(&sim.env.raster, from) == field.goal {
+                sim.stats.unreachable_flows.push(f.label.clone());
+            }
+        }
         for g in &sc.standing_groups {
             for k in 0..g.count {
                 let a = std::f64::consts::TAU * k as f64 / g.count as f64;
