@@ -3,6 +3,7 @@
 //! The pipeline, one stage per module, each consuming the previous stage's type:
 //!
 //! ```text
+//! scenarios/<name>.json ─scenario (parse + validate)─► Scenario ─sim (rapier2d)─► Recording
 //! datasets/<name>/ (4-column files + obstacles JSON) ─data─► Recording
 //! Recording ─data::windows (SGAN rule, 8 obs + 12 pred)─► Window[]
 //! Window[] ─model (cvm | linear | …)─► WindowPrediction (plain arrays)
