@@ -357,3 +357,62 @@ fn walker_who_cannot_reach_the_goal_is_counted_stuck() {
             .is_empty()
     );
 }
+
+#[test]
+fn two_processes_write_the_same_dataset_bytes() {
+    // Across processes (hash seeds, allocation addresses differ), not only within one.
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root().join("scenarios/univ_like.json"))
+        .unwrap()
+        .replace("\"duration_s\": 300", "\"duration_s\": 40");
+    let f = dir.path().join("univ_like.json");
+    std::fs::write(&f, text).unwrap();
+    let mut trees = Vec::new();
+    for k in 0..2 {
+        let out_dir = dir.path().join(format!("run{k}"));
+        let out = Command::new(env!("CARGO_BIN_EXE_bench"))
+            .arg("simulate")
+            .arg(&f)
+            .arg("--out")
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut files = Vec::new();
+        let mut stack = vec![out_dir.clone()];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else {
+                    files.push((
+                        p.strip_prefix(&out_dir).unwrap().to_path_buf(),
+                        std::fs::read(&p).unwrap(),
+                    ));
+                }
+            }
+        }
+        files.sort();
+        trees.push(files);
+    }
+    assert_eq!(
+        trees[0].len(),
+        7,
+        "{:?}",
+        trees[0].iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for (a, b) in trees[0].iter().zip(&trees[1]) {
+        assert_eq!(a.0, b.0);
+        assert!(
+            a.1 == b.1,
+            "{} differs between two processes",
+            a.0.display()
+        );
+    }
+}
