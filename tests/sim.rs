@@ -377,11 +377,12 @@ fn two_processes_write_the_same_dataset_bytes() {
             .arg(&out_dir)
             .output()
             .unwrap();
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{err}");
+        // stderr is a pipe here: the summary, but no progress bar.
+        assert!(
+            err.contains("agent-steps/s") && !err.contains(" steps ("),
+            "{err}"
         );
         let mut files = Vec::new();
         let mut stack = vec![out_dir.clone()];
