@@ -130,6 +130,7 @@ fn some_agents() -> (Env, Vec<AgentState>) {
                 v0: 1.3,
                 field: Some(k % 2),
                 home: pos,
+                group: (k % 7 == 0) as u32 * (1 + k as u32 / 20),
             }
         })
         .collect();
@@ -416,4 +417,42 @@ fn two_processes_write_the_same_dataset_bytes() {
             a.0.display()
         );
     }
+}
+
+#[test]
+fn group_members_are_pulled_towards_their_group() {
+    // Three walkers of one group heading east; the third lags 3 m behind the other two (beyond
+    // the 2.5 m interaction cutoff). With the group id set, its step gains the cohesion pull
+    // towards the centroid (east): 1 m/s² · 0.04 s = 0.04 m/s more eastward speed, capped
+    // at 1.3 · v0 = 1.69 m/s, which it stays below.
+    let (env, _) = some_agents();
+    let walker = |id: i64, x: f64, y: f64, group: u32| AgentState {
+        id,
+        pos: [x, y],
+        vel: [1.0, 0.0],
+        radius: 0.2,
+        v0: 1.3,
+        field: Some(0),
+        home: [x, y],
+        group,
+    };
+    let mut grid = Grid::default();
+    let velocities = |group: u32, grid: &mut Grid| {
+        let agents = [
+            walker(1, 5.0, 3.0, group),
+            walker(2, 5.0, 3.6, group),
+            walker(3, 2.0, 3.3, group),
+        ];
+        let mut out = Vec::new();
+        desired_velocities(&agents, &env, 0.04, grid, &mut out);
+        out
+    };
+    let alone = velocities(0, &mut grid);
+    let grouped = velocities(1, &mut grid);
+    let gain = grouped[2][0] - alone[2][0];
+    println!(
+        "straggler vx alone {} grouped {}",
+        alone[2][0], grouped[2][0]
+    );
+    assert!((gain - 0.04).abs() < 1e-3, "gain {gain}");
 }

@@ -131,6 +131,7 @@ pub struct SocialForce {
     pub obstacle_r_m: f64,
     pub fov_deg: f64,
     pub fov_outside_weight: f64,
+    pub group_cohesion_m_s2: f64,
 }
 
 impl Default for SocialForce {
@@ -146,6 +147,7 @@ impl Default for SocialForce {
             obstacle_r_m: 0.2,
             fov_deg: 200.0,
             fov_outside_weight: 0.5,
+            group_cohesion_m_s2: 1.0,
         }
     }
 }

@@ -163,6 +163,10 @@ pub struct SocialForceSpec {
     /// Weight of pedestrian repulsion from outside the field of view [0.5].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fov_outside_weight: Option<f64>,
+    /// Pull of a walking-group member back towards the group's centroid, m/s² (an extension
+    /// after Moussaïd et al. 2010; 0 switches it off) [1.0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group_cohesion_m_s2: Option<f64>,
 }
 
 /// Simulation timing.

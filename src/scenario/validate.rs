@@ -524,6 +524,13 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
             |x| (0.0..=1.0).contains(&x),
             "a weight 0 ≤ w ≤ 1",
         ),
+        group_cohesion_m_s2: c.num(
+            "social_force.group_cohesion_m_s2",
+            f.group_cohesion_m_s2,
+            d.group_cohesion_m_s2,
+            |x| (0.0..=10.0).contains(&x),
+            "an acceleration in m/s², 0 ≤ a ≤ 10",
+        ),
     };
 
     let t = &s.simulation;

@@ -142,7 +142,8 @@ pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> 
                 "tau_s": f.tau_s, "v_max_factor": f.v_max_factor, "ped_v0_m2_s2": f.ped_v0_m2_s2,
                 "ped_sigma_m": f.ped_sigma_m, "ped_step_s": f.ped_step_s,
                 "obstacle_u0_m2_s2": f.obstacle_u0_m2_s2, "obstacle_r_m": f.obstacle_r_m,
-                "fov_deg": f.fov_deg, "fov_outside_weight": f.fov_outside_weight
+                "fov_deg": f.fov_deg, "fov_outside_weight": f.fov_outside_weight,
+                "group_cohesion_m_s2": f.group_cohesion_m_s2
             }
         },
         "statistics": {

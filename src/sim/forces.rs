@@ -93,6 +93,19 @@ pub fn obstacle_repulsion(p: V2, nearest: V2, u0_m2_s2: f64, r_m: f64) -> V2 {
     scale(d, u0_m2_s2 / r_m * (-nd / r_m).exp() / nd)
 }
 
+/// Group cohesion (after Moussaïd et al. 2010): a walker of a group of `n` is pulled towards the
+/// group's centroid `c` once farther than `threshold_m`, with `strength_m_s2` per metre beyond
+/// it, capped at one `strength_m_s2`. Zero for a lone walker or inside the threshold.
+#[inline]
+pub fn group_cohesion(p: V2, c: V2, n: usize, threshold_m: f64, strength_m_s2: f64) -> V2 {
+    let d = sub(c, p);
+    let nd = norm(d);
+    if n < 2 || nd <= threshold_m {
+        return [0.0, 0.0];
+    }
+    scale(d, strength_m_s2 * (nd - threshold_m).min(1.0) / nd)
+}
+
 /// Caps a velocity at `v_max` (keeping its direction).
 #[inline]
 pub fn cap_speed(v: V2, v_max: f64) -> V2 {
@@ -177,6 +190,24 @@ mod tests {
         assert!(close(f, [0.0, 50.0 * (-2.0f64).exp()], 1e-12), "{f:?}");
         assert_eq!(
             obstacle_repulsion([1.0, 1.0], [1.0, 1.0], 10.0, 0.2),
+            [0.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn group_cohesion_pulls_back_stragglers_only() {
+        // Centroid 1.5 m ahead, threshold 0.5 m: 1 m beyond it → the full 1 m/s² towards it.
+        let f = group_cohesion([0.0, 0.0], [1.5, 0.0], 3, 0.5, 1.0);
+        assert!(close(f, [1.0, 0.0], 1e-12), "{f:?}");
+        // 0.25 m beyond → a quarter of it.
+        let f = group_cohesion([0.0, 0.0], [0.0, 0.75], 2, 0.5, 1.0);
+        assert!(close(f, [0.0, 0.25], 1e-12), "{f:?}");
+        assert_eq!(
+            group_cohesion([0.0, 0.0], [0.4, 0.0], 3, 0.5, 1.0),
+            [0.0, 0.0]
+        );
+        assert_eq!(
+            group_cohesion([0.0, 0.0], [3.0, 0.0], 1, 0.5, 1.0),
             [0.0, 0.0]
         );
     }

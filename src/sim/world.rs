@@ -16,8 +16,8 @@ use rapier2d::prelude::{
 };
 
 use super::forces::{
-    V2, add, cap_speed, driving, fov_weight, norm, obstacle_repulsion, ped_repulsion, scale, sub,
-    unit,
+    V2, add, cap_speed, driving, fov_weight, group_cohesion, norm, obstacle_repulsion,
+    ped_repulsion, scale, sub, unit,
 };
 use super::route::{Field, Raster};
 use super::{RunStats, SimError};
@@ -47,6 +47,8 @@ pub struct AgentState {
     /// Index of its floor field, or `None` for a standing agent (who holds `home`).
     pub field: Option<usize>,
     pub home: V2,
+    /// Walking group (0: walks alone).
+    pub group: u32,
 }
 
 /// The static environment of the force computation.
@@ -235,6 +237,16 @@ pub fn desired_velocities(
         hi = [hi[0].max(a.pos[0]), hi[1].max(a.pos[1])];
     }
     grid.build(agents, lo, hi);
+    // Group centroids, summed in id order (grid.order) so they do not depend on input order.
+    let mut groups: std::collections::BTreeMap<u32, (V2, usize)> = Default::default();
+    for &i in &grid.order {
+        let a = &agents[i as usize];
+        if a.group != 0 {
+            let e = groups.entry(a.group).or_insert(([0.0, 0.0], 0));
+            e.0 = add(e.0, a.pos);
+            e.1 += 1;
+        }
+    }
     let cut2 = PED_CUTOFF_M * PED_CUTOFF_M;
     for (i, a) in agents.iter().enumerate() {
         let target = env.target(a);
@@ -246,6 +258,15 @@ pub fn desired_velocities(
         };
         let heading = if norm(a.vel) > 0.1 { unit(a.vel) } else { e };
         let mut acc = driving(e, v0, a.vel, p.tau_s);
+        if let Some(&(sum, n)) = groups.get(&a.group) {
+            // Members keep within about half the group's side-by-side width of its centroid.
+            let threshold = 0.5 * (n as f64 - 1.0) * (2.0 * a.radius + 0.15) + 0.3;
+            let c = scale(sum, 1.0 / n as f64);
+            acc = add(
+                acc,
+                group_cohesion(a.pos, c, n, threshold, p.group_cohesion_m_s2),
+            );
+        }
         // Pedestrians in the 3 × 3 cells around.
         let c = grid.cell(a.pos);
         let (ci, cj) = ((c % grid.nx) as isize, (c / grid.nx) as isize);
@@ -335,6 +356,7 @@ pub struct Simulation<'a> {
     flows: Vec<FlowState>,
     rng: ChaCha8Rng,
     next_id: i64,
+    next_group: u32,
     step: u64,
     grid: Grid,
     frozen: Vec<AgentState>,
@@ -406,6 +428,7 @@ impl<'a> Simulation<'a> {
             flows,
             rng: ChaCha8Rng::seed_from_u64(sc.seed),
             next_id: 1,
+            next_group: 1,
             step: 0,
             grid: Grid::default(),
             frozen: Vec::new(),
@@ -431,7 +454,7 @@ impl<'a> Simulation<'a> {
                     g.center[0] + g.spread_m * a.cos(),
                     g.center[1] + g.spread_m * a.sin(),
                 ];
-                sim.add_agent(p, [0.0, 0.0], g.radius_m, 0.5, None);
+                sim.add_agent(p, [0.0, 0.0], g.radius_m, 0.5, None, 0);
                 sim.stats.standing += 1;
             }
         }
@@ -445,7 +468,7 @@ impl<'a> Simulation<'a> {
                 });
                 match placed {
                     Some(p) => {
-                        sim.spawn(fi, p, v0);
+                        sim.spawn(fi, p, v0, 0);
                     }
                     None => sim.stats.initial_unplaced += 1,
                 }
@@ -508,7 +531,15 @@ impl<'a> Simulation<'a> {
             .all(|a| norm(sub(a.state.pos, p)) > a.state.radius + radius + 0.05)
     }
 
-    fn add_agent(&mut self, p: V2, vel: V2, radius: f64, v0: f64, flow: Option<(usize, usize)>) {
+    fn add_agent(
+        &mut self,
+        p: V2,
+        vel: V2,
+        radius: f64,
+        v0: f64,
+        flow: Option<(usize, usize)>,
+        group: u32,
+    ) {
         let (body, _) = self.world.insert(
             RigidBodyBuilder::dynamic()
                 .translation(rv(p))
@@ -527,6 +558,7 @@ impl<'a> Simulation<'a> {
             v0,
             field: flow.map(|f| f.1),
             home: p,
+            group,
         };
         self.next_id += 1;
         let t = self.time_s();
@@ -540,12 +572,12 @@ impl<'a> Simulation<'a> {
     }
 
     /// Spawns one walker of flow `fi` at `p`, already walking towards its waypoint.
-    fn spawn(&mut self, fi: usize, p: V2, v0: f64) {
+    fn spawn(&mut self, fi: usize, p: V2, v0: f64, group: u32) {
         let field = self.flows[fi].field;
         let w = self.env.fields[field].waypoint(&self.env.raster, p);
         let vel = scale(unit(sub(w, p)), v0);
         let radius = self.sc.flows[fi].radius_m;
-        self.add_agent(p, vel, radius, v0, Some((fi, field)));
+        self.add_agent(p, vel, radius, v0, Some((fi, field)), group);
         self.stats.spawned += 1;
     }
 
@@ -587,8 +619,14 @@ impl<'a> Simulation<'a> {
             });
             if ok {
                 let v0 = self.draw_speed(fi);
+                let group = if size > 1 {
+                    self.next_group += 1;
+                    self.next_group - 1
+                } else {
+                    0
+                };
                 for p in pts {
-                    self.spawn(fi, p, v0);
+                    self.spawn(fi, p, v0, group);
                 }
                 return true;
             }
