@@ -3,6 +3,7 @@
 //! The pipeline, one stage per module, each consuming the previous stage's type:
 //!
 //! ```text
+//! scenarios/<name>.json ─scenario (parse + validate)─► Scenario ─sim (rapier2d)─► Recording
 //! datasets/<name>/ (4-column files + obstacles JSON) ─data─► Recording
 //! Recording ─data::windows (SGAN rule, 8 obs + 12 pred)─► Window[]
 //! Window[] ─model (cvm | linear | …)─► WindowPrediction (plain arrays)
@@ -18,6 +19,9 @@ pub mod eval;
 pub mod fsutil;
 pub mod geometry;
 pub mod model;
+pub mod report;
+pub mod scenario;
+pub mod sim;
 
 /// The crate version written into every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

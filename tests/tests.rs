@@ -4,4 +4,6 @@ mod cli;
 mod data;
 mod eval;
 mod geometry;
+mod scenario;
+mod sim;
 mod util;
