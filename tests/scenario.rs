@@ -285,3 +285,30 @@ fn cli_validate_ok_and_simulate_bad_input_writes_nothing() {
         "temporary directories left: {leftovers:?}"
     );
 }
+
+/// The README's command, `bench validate scenarios/*.json scenarios/stress/*.json`, as the shell
+/// expands it: the committed schema matches the glob and is skipped, every scenario is ok.
+#[test]
+fn readme_validate_glob_passes() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<std::path::PathBuf> = Vec::new();
+    for dir in ["scenarios", "scenarios/stress"] {
+        for e in std::fs::read_dir(root.join(dir)).unwrap() {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "json") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    assert!(files.iter().any(|f| f.ends_with("scenario.schema.json")));
+    let out = bench().arg("validate").args(&files).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(stdout.contains("scenario.schema.json: skipped"), "{stdout}");
+}

@@ -18,6 +18,14 @@ pub struct ValidateArgs {
 pub fn run(a: ValidateArgs) -> anyhow::Result<ExitCode> {
     let mut bad = 0;
     for f in &a.files {
+        // `scenarios/*.json` also matches the committed JSON Schema of the format.
+        if f.to_string_lossy().ends_with(".schema.json") {
+            println!(
+                "{}: skipped (the JSON Schema of the format, not a scenario)",
+                f.display()
+            );
+            continue;
+        }
         match load_scenario(f) {
             Ok(sc) => println!(
                 "{}: ok ({}, {} obstacles, {} flows)",
