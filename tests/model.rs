@@ -12,7 +12,7 @@ use crowdbench::model::predict::{PredictConfig, predict};
 use crowdbench::model::{ModelError, ModelName};
 use crowdbench::train::{Preset, TrainConfig};
 
-use crate::util::{disc, empty_recording, straight_window};
+use crate::model_util::{disc, empty_recording, straight_window};
 
 fn values<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.try_into_vec_as::<f32>().expect("readable tensor")

@@ -1,5 +1,12 @@
-//! The integration tests: one binary, a module per stage.
+//! The integration tests, one module per pipeline stage (ripgrep's layout).
 
+mod cli;
+mod data;
+mod eval;
+mod geometry;
 mod model;
+mod model_util;
+mod scenario;
+mod sim;
 mod train;
 mod util;

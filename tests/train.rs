@@ -10,7 +10,7 @@ use crowdbench::model::forecaster::gaussian_nll;
 use crowdbench::model::{ModelName, backend};
 use crowdbench::train::{Preset, TrainConfig, TrainError, TrainOptions, clip_global_norm, train};
 
-use crate::util::synthetic_recording;
+use crate::model_util::synthetic_recording;
 
 fn tiny_config(model: ModelName) -> TrainConfig {
     let mut cfg = TrainConfig::preset(Preset::Quick, model).expect("learned");

@@ -2,9 +2,11 @@
 
 pub mod eval;
 pub mod obstacles;
+pub mod simulate;
 pub mod table;
 pub mod table_cmd;
 pub mod train;
+pub mod validate;
 
 use std::process::ExitCode;
 
@@ -28,6 +30,10 @@ pub enum Command {
     Train(train::TrainArgs),
     /// Train what is missing and write the paper's Table 1 for our runs (Markdown and JSON).
     Table(table_cmd::TableArgs),
+    /// Simulate a scenario and write its synthetic dataset.
+    Simulate(simulate::SimulateArgs),
+    /// Check scenario files without running them.
+    Validate(validate::ValidateArgs),
 }
 
 /// Runs a parsed command line.
@@ -37,6 +43,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Obstacles(a) => obstacles::run(a),
         Command::Train(a) => train::run(a),
         Command::Table(a) => table_cmd::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Validate(a) => validate::run(a),
     }
 }
 
@@ -47,6 +55,7 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
         c.is::<crate::data::DataError>()
             || c.is::<crate::geometry::ObstacleError>()
             || c.is::<crate::error::InvalidFile>()
+            || c.is::<crate::scenario::ScenarioError>()
             || c.is::<UsageError>()
             || c.is::<crate::model::ModelError>()
             || c.downcast_ref::<crate::train::TrainError>()

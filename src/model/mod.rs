@@ -55,6 +55,7 @@ pub enum ModelName {
     /// Structural-RNN: graph forecaster, sum aggregator, no obstacles.
     Srnn,
     /// Social Attention: graph forecaster, scaled dot-product attention, no obstacles.
+    #[value(name = "social_attention")]
     SocialAttention,
     /// H-H: graph forecaster, multi-node attention, no obstacles (the paper).
     Hh,
