@@ -6,7 +6,8 @@
 //! scenarios/<name>.json ─scenario (parse + validate)─► Scenario ─sim (rapier2d)─► Recording
 //! datasets/<name>/ (4-column files + obstacles JSON) ─data─► Recording
 //! Recording ─data::windows (SGAN rule, 8 obs + 12 pred)─► Window[]
-//! Window[] ─model (cvm | linear | …)─► WindowPrediction (plain arrays)
+//! Window[] (train/val) ─train (teacher-forced NLL, Adam; burn)─► checkpoint directory
+//! Window[] ─model (cvm | linear | srnn | social_attention | hh | hho)─► WindowPrediction (plain arrays)
 //! Window[] + WindowPrediction[] ─eval─► ScoreRow (ADE/FDE, Trajnet++ collisions, obstacles)
 //! ```
 //!

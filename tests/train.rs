@@ -193,3 +193,35 @@ fn cli_refuses_a_learned_model_without_checkpoint_with_exit_2() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn a_non_finite_loss_stops_training_with_a_clear_message() {
+    // A NaN learning rate turns every weight into NaN at the first Adam step, so the second
+    // batch's loss is NaN.
+    let (tr, va) = data();
+    let mut cfg = tiny_config(ModelName::Hh);
+    cfg.lr = f64::NAN;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = dir.path().join("run");
+    let err = train(&cfg, &tr, &va, &run, &TrainOptions::default()).expect_err("NaN loss");
+    let msg = err.to_string();
+    assert!(
+        matches!(
+            err,
+            TrainError::NonFiniteLoss {
+                epoch: 1,
+                batch: 2,
+                ..
+            }
+        ),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("loss became NaN") && msg.contains("last good checkpoint"),
+        "{msg}"
+    );
+    assert!(
+        !run.join("last").exists(),
+        "no checkpoint of NaN weights written"
+    );
+}

@@ -17,8 +17,10 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::ModelError;
 use super::backend::Device;
-use super::batch::{Batch, GraphWindow, StepTensors, batch_data, plan_batches, step_features};
-use super::forecaster::{Forecaster, ForecasterConfig, gaussian_nll};
+use super::batch::{
+    Batch, Dims, GraphWindow, StepTensors, batch_data, plan_batches, step_features,
+};
+use super::forecaster::{Forecaster, ForecasterConfig, GraphState, gaussian_nll};
 use crate::data::{Protocol, Recording, Window};
 use crate::eval::WindowPrediction;
 use crate::eval::metrics::{ade, fde};
@@ -69,37 +71,96 @@ pub fn gaussian_params(row: &[f32]) -> [f64; 5] {
     ]
 }
 
-/// Rolls out `windows` (rotation 0) once: `[window][agent][pred]` positions.
-pub fn rollout(
+/// The state after the observed frames of a batch, from which rollouts continue.
+#[derive(Debug, Clone)]
+pub struct Observed {
+    pub dims: Dims,
+    /// `[B, N, N]`
+    pub pair_mask: Tensor<3>,
+    pub state: GraphState,
+    /// The head output of the last observed frame, `[B·N, 5]`.
+    pub out: Tensor<2>,
+}
+
+impl Observed {
+    /// The same state for `k` copies of the batch (copy-major: window `c·B + b`).
+    pub fn replicate(&self, k: usize) -> Observed {
+        let r = |t: &Tensor<2>| t.clone().repeat_dim(0, k);
+        let rr = |(h, c): &(Tensor<2>, Tensor<2>)| (r(h), r(c));
+        Observed {
+            dims: Dims {
+                b: self.dims.b * k,
+                ..self.dims
+            },
+            pair_mask: self.pair_mask.clone().repeat_dim(0, k),
+            state: GraphState {
+                temporal: rr(&self.state.temporal),
+                spatial: rr(&self.state.spatial),
+                obstacle: self.state.obstacle.as_ref().map(rr),
+                node: rr(&self.state.node),
+            },
+            out: r(&self.out),
+        }
+    }
+}
+
+/// Runs the observed frames of `windows` (rotation 0).
+pub fn observe(
     model: &Forecaster,
     cfg: &ForecasterConfig,
     windows: &[GraphWindow<'_>],
     protocol: &Protocol,
-    feed: Feed,
-    rng: &mut ChaCha8Rng,
     device: &Device,
-) -> Result<Vec<Vec<Vec<Point>>>, ModelError> {
-    let obs = protocol.obs;
+) -> Option<Observed> {
     let data = batch_data(
         windows,
         model.uses_obstacles(),
         cfg.lambda_m,
         protocol,
-        obs,
+        protocol.obs,
         false,
     );
     let dims = data.dims;
     let batch = Batch::new(&data, device);
     let mut state = model.zero_state(dims, device);
-    let mut out: Option<Tensor<2>> = None;
+    let mut out = None;
     for x in &batch.steps {
         let (o, s) = model.step(x, &batch.pair_mask, dims, state);
         state = s;
         out = Some(o);
     }
+    Some(Observed {
+        dims,
+        pair_mask: batch.pair_mask,
+        state,
+        out: out?,
+    })
+}
+
+/// Continues `obs` (the observed state of `windows`) for the `pred` frames:
+/// `[window][agent][pred]` positions.
+#[allow(clippy::too_many_arguments)]
+pub fn continue_rollout(
+    model: &Forecaster,
+    cfg: &ForecasterConfig,
+    windows: &[GraphWindow<'_>],
+    obs: Observed,
+    protocol: &Protocol,
+    feed: Feed,
+    rng: &mut ChaCha8Rng,
+    device: &Device,
+) -> Result<Vec<Vec<Vec<Point>>>, ModelError> {
+    let Observed {
+        dims,
+        pair_mask,
+        mut state,
+        out,
+    } = obs;
+    let mut out = Some(out);
+    let last = protocol.obs - 1;
     let mut cur: Vec<Vec<Point>> = windows
         .iter()
-        .map(|w| w.positions.iter().map(|p| p[obs - 1]).collect())
+        .map(|w| w.positions.iter().map(|p| p[last]).collect())
         .collect();
     let mut result: Vec<Vec<Vec<Point>>> = windows
         .iter()
@@ -133,13 +194,32 @@ pub fn rollout(
         if k + 1 < protocol.pred {
             let f = step_features(windows, dims, &next, Some(&cur), cfg.lambda_m);
             let x = StepTensors::new(&f, dims, device);
-            let (o, s) = model.step(&x, &batch.pair_mask, dims, state);
+            let (o, s) = model.step(&x, &pair_mask, dims, state);
             state = s;
             out = Some(o);
         }
         cur = next;
     }
     Ok(result)
+}
+
+/// Rolls out `windows` (rotation 0) once: `[window][agent][pred]` positions.
+pub fn rollout(
+    model: &Forecaster,
+    cfg: &ForecasterConfig,
+    windows: &[GraphWindow<'_>],
+    protocol: &Protocol,
+    feed: Feed,
+    rng: &mut ChaCha8Rng,
+    device: &Device,
+) -> Result<Vec<Vec<Vec<Point>>>, ModelError> {
+    match observe(model, cfg, windows, protocol, device) {
+        Some(obs) => continue_rollout(model, cfg, windows, obs, protocol, feed, rng, device),
+        None => Ok(windows
+            .iter()
+            .map(|w| vec![Vec::new(); w.agents()])
+            .collect()),
+    }
 }
 
 /// Predictions of every window plus the paper-protocol sums.
@@ -182,22 +262,38 @@ pub fn predict(
     let (mut sum_ade, mut sum_fde, mut agents) = (0.0, 0.0, 0usize);
     for idx in batches {
         let group: Vec<GraphWindow<'_>> = idx.iter().map(|&i| gws[i].clone()).collect();
-        let mean = rollout(model, cfg, &group, protocol, Feed::Mean, &mut rng, device)?;
-        let sampled = if pc.samples > 0 {
-            let rep: Vec<GraphWindow<'_>> = (0..pc.samples)
-                .flat_map(|_| group.iter().cloned())
-                .collect();
-            Some(rollout(
-                model,
-                cfg,
-                &rep,
-                protocol,
-                Feed::Sample,
-                &mut rng,
-                device,
-            )?)
-        } else {
-            None
+        // The observed frames are the same for the mean and every sample: run them once.
+        let Some(obs) = observe(model, cfg, &group, protocol, device) else {
+            continue;
+        };
+        let sampled_obs = (pc.samples > 0).then(|| obs.replicate(pc.samples));
+        let mean = continue_rollout(
+            model,
+            cfg,
+            &group,
+            obs,
+            protocol,
+            Feed::Mean,
+            &mut rng,
+            device,
+        )?;
+        let sampled = match sampled_obs {
+            Some(sobs) => {
+                let rep: Vec<GraphWindow<'_>> = (0..pc.samples)
+                    .flat_map(|_| group.iter().cloned())
+                    .collect();
+                Some(continue_rollout(
+                    model,
+                    cfg,
+                    &rep,
+                    sobs,
+                    protocol,
+                    Feed::Sample,
+                    &mut rng,
+                    device,
+                )?)
+            }
+            None => None,
         };
         for (g, &wi) in idx.iter().enumerate() {
             let samples = sampled.as_ref().map(|s| {
