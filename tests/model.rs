@@ -234,3 +234,27 @@ fn nan_input_is_refused() {
     );
     assert!(err.to_string().contains("not finite"), "{err}");
 }
+
+#[test]
+fn predictions_do_not_depend_on_the_thread_count() {
+    let dev = backend::device();
+    let p = Protocol::default();
+    let recs = [empty_recording(vec![disc([3.0, 0.5], 0.3)])];
+    let cfg = TrainConfig::preset(Preset::Quick, ModelName::Hho).expect("learned");
+    let fm = cfg.forecaster.init(&dev);
+    let windows: Vec<_> = (2..7).map(straight_window).collect();
+    let run = |threads: usize| {
+        let pc = PredictConfig {
+            samples: 3,
+            best_of: 2,
+            batch_size: 1,
+            threads,
+            ..PredictConfig::default()
+        };
+        predict(&fm, &cfg.forecaster, &recs, &windows, &p, &pc, &dev).expect("predict")
+    };
+    let one = run(1);
+    assert_eq!(one.windows.len(), windows.len());
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(3));
+}

@@ -94,6 +94,7 @@ pub fn predict_any(
     windows: &[Window],
     protocol: &Protocol,
     sample_seed: u64,
+    threads: usize,
 ) -> anyhow::Result<(Vec<WindowPrediction>, Extras)> {
     let Some((info, fm)) = learned else {
         return Ok((
@@ -106,6 +107,7 @@ pub fn predict_any(
         samples: PAPER_SAMPLES,
         best_of: BEST_OF,
         seed: sample_seed,
+        threads,
         ..PredictConfig::default()
     };
     let fc = &info.config.forecaster;
@@ -196,6 +198,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
             &windows,
             &cfg.protocol,
             a.sample_seed,
+            0,
         )?;
         let tally = score(&recs, &windows, &preds, &cfg);
         let mut row = tally.row(&ds.card.name, scene, a.split.name(), a.model.name());

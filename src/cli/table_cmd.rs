@@ -48,6 +48,11 @@ pub struct TableArgs {
     /// Seed of the sampled rollouts.
     #[arg(long, default_value_t = 0)]
     pub sample_seed: u64,
+    /// (model, scene) jobs run side by side (0: the machine's available parallelism). burn's CPU
+    /// backend computes on one thread, so on 2 cores two jobs at once halve the time; the
+    /// numbers do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub jobs: usize,
 }
 
 /// The paper's scene order where the dataset has those scenes, then the rest sorted.
@@ -141,7 +146,162 @@ pub fn markdown(rows: &[ScoreRow], scenes: &[String], models: &[ModelName], titl
     out
 }
 
+/// What one (model, scene) job produced.
+struct JobResult {
+    row: ScoreRow,
+    timing: serde_json::Value,
+}
+
+/// Trains (if missing) and evaluates one model on one scene.
+fn run_job(
+    a: &TableArgs,
+    ds: &Dataset,
+    cfg: &MetricConfig,
+    model: ModelName,
+    scene: &str,
+    quiet: bool,
+) -> anyhow::Result<JobResult> {
+    let mut train_s = None;
+    let mut windows_per_s = None;
+    let learned = if model.is_learned() {
+        let dir = run_dir(&a.runs, &ds.card.name, scene, model, a.preset);
+        let finished = resolve(&dir, "last")
+            .and_then(|d| read_json::<TrainState>(&d.join("state.json")).ok())
+            .is_some_and(|s| s.finished.is_some());
+        if !finished {
+            let tcfg = TrainConfig::preset(a.preset, model)?;
+            let t0 = Instant::now();
+            let o = train_scene(
+                ds,
+                scene,
+                &tcfg,
+                &dir,
+                dir.join("run.json").is_file(),
+                !quiet,
+            )?;
+            train_s = Some(t0.elapsed().as_secs_f64());
+            windows_per_s = o.windows_per_s;
+        }
+        open_learned(model, Some(&dir))?
+    } else {
+        None
+    };
+    let t0 = Instant::now();
+    let recs = ds.load(scene, Part::Test)?;
+    let windows = windows_of(&recs, &cfg.protocol);
+    // Side by side with other jobs, each job predicts on one thread.
+    let threads = if quiet { 1 } else { 0 };
+    let (preds, extra) = predict_any(
+        model,
+        learned.as_ref(),
+        &recs,
+        &windows,
+        &cfg.protocol,
+        a.sample_seed,
+        threads,
+    )
+    .with_context(|| format!("evaluating {} on {scene}", model.name()))?;
+    let tally = score(&recs, &windows, &preds, cfg);
+    let mut row = tally.row(&ds.card.name, scene, Part::Test.name(), model.name());
+    row.extra.extend(extra);
+    let eval_s = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "{} {scene}: ADE/FDE {} (eval {eval_s:.1} s)",
+        model.name(),
+        cell(row.ade_m, row.fde_m)
+    );
+    Ok(JobResult {
+        row,
+        timing: json!({
+            "model": model.name(), "scene": scene,
+            "train_s": train_s, "train_windows_per_s": windows_per_s, "eval_s": eval_s,
+        }),
+    })
+}
+
+/// Runs `jobs` (model, scene) on `workers` threads, longest first: learned models before the
+/// baselines, scenes with the most padded agent pairs in their test windows first (their sampled
+/// rollouts dominate the time). Results come back in job order.
+fn run_jobs(
+    a: &TableArgs,
+    ds: &Dataset,
+    cfg: &MetricConfig,
+    jobs: &[(ModelName, String)],
+    workers: usize,
+) -> anyhow::Result<Vec<JobResult>> {
+    let mut cost: BTreeMap<&str, usize> = BTreeMap::new();
+    for (_, scene) in jobs {
+        if !cost.contains_key(scene.as_str()) {
+            let recs = ds.load(scene, Part::Test)?;
+            let pairs = windows_of(&recs, &cfg.protocol)
+                .iter()
+                .map(|w| w.agents.len() * w.agents.len())
+                .sum();
+            cost.insert(scene, pairs);
+        }
+    }
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by_key(|&i| {
+        let (m, s) = &jobs[i];
+        (!m.is_learned(), std::cmp::Reverse(cost[s.as_str()]), i)
+    });
+    let quiet = workers > 1;
+    if !quiet {
+        return order
+            .iter()
+            .map(|&i| run_job(a, ds, cfg, jobs[i].0, &jobs[i].1, false).map(|r| (i, r)))
+            .collect::<anyhow::Result<Vec<_>>>()
+            .map(|mut v| {
+                v.sort_by_key(|(i, _)| *i);
+                v.into_iter().map(|(_, r)| r).collect()
+            });
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let failed = std::sync::atomic::AtomicBool::new(false);
+    let mut slots: Vec<Option<anyhow::Result<JobResult>>> = (0..jobs.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                let (next, failed, order) = (&next, &failed, &order);
+                scope.spawn(move || {
+                    let mut done = Vec::new();
+                    while !failed.load(std::sync::atomic::Ordering::Relaxed) {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&i) = order.get(k) else { break };
+                        let r = run_job(a, ds, cfg, jobs[i].0, &jobs[i].1, true);
+                        if r.is_err() {
+                            failed.store(true, std::sync::atomic::Ordering::Relaxed);
+                        }
+                        done.push((i, r));
+                    }
+                    done
+                })
+            })
+            .collect();
+        for h in handles {
+            match h.join() {
+                Ok(done) => {
+                    for (i, r) in done {
+                        slots[i] = Some(r);
+                    }
+                }
+                Err(p) => std::panic::resume_unwind(p),
+            }
+        }
+    });
+    // The first failure in job order is the one reported.
+    let mut out = Vec::with_capacity(jobs.len());
+    for s in slots {
+        match s {
+            Some(r) => out.push(r?),
+            None => anyhow::bail!("a table job did not run because another one failed"),
+        }
+    }
+    Ok(out)
+}
+
 pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
+    let started = Instant::now();
     let ds = Dataset::open(&a.dataset)?;
     let scenes = match &a.scenes {
         Some(s) => {
@@ -153,55 +313,28 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         None => ordered(ds.scenes()),
     };
     let cfg = MetricConfig::default();
+    let jobs: Vec<(ModelName, String)> = a
+        .models
+        .iter()
+        .flat_map(|&m| scenes.iter().map(move |s| (m, s.clone())))
+        .collect();
+    let workers = if a.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        a.jobs
+    }
+    .clamp(1, jobs.len().max(1));
+    let results = run_jobs(&a, &ds, &cfg, &jobs, workers)?;
     let mut rows: Vec<ScoreRow> = Vec::new();
     let mut timing: Vec<serde_json::Value> = Vec::new();
-    for &model in &a.models {
+    let mut results = results.into_iter();
+    for _ in &a.models {
         let mut model_rows = Vec::new();
-        for scene in &scenes {
-            let mut train_s = None;
-            let mut windows_per_s = None;
-            let learned = if model.is_learned() {
-                let dir = run_dir(&a.runs, &ds.card.name, scene, model, a.preset);
-                let finished = resolve(&dir, "last")
-                    .and_then(|d| read_json::<TrainState>(&d.join("state.json")).ok())
-                    .is_some_and(|s| s.finished.is_some());
-                if !finished {
-                    let tcfg = TrainConfig::preset(a.preset, model)?;
-                    let t0 = Instant::now();
-                    let o = train_scene(&ds, scene, &tcfg, &dir, dir.join("run.json").is_file())?;
-                    train_s = Some(t0.elapsed().as_secs_f64());
-                    windows_per_s = o.windows_per_s;
-                }
-                open_learned(model, Some(&dir))?
-            } else {
-                None
-            };
-            let t0 = Instant::now();
-            let recs = ds.load(scene, Part::Test)?;
-            let windows = windows_of(&recs, &cfg.protocol);
-            let (preds, extra) = predict_any(
-                model,
-                learned.as_ref(),
-                &recs,
-                &windows,
-                &cfg.protocol,
-                a.sample_seed,
-            )
-            .with_context(|| format!("evaluating {} on {scene}", model.name()))?;
-            let tally = score(&recs, &windows, &preds, &cfg);
-            let mut row = tally.row(&ds.card.name, scene, Part::Test.name(), model.name());
-            row.extra.extend(extra);
-            let eval_s = t0.elapsed().as_secs_f64();
-            eprintln!(
-                "{} {scene}: ADE/FDE {} (eval {eval_s:.1} s)",
-                model.name(),
-                cell(row.ade_m, row.fde_m)
-            );
-            timing.push(json!({
-                "model": model.name(), "scene": scene,
-                "train_s": train_s, "train_windows_per_s": windows_per_s, "eval_s": eval_s,
-            }));
-            model_rows.push(row);
+        for _ in &scenes {
+            if let Some(r) = results.next() {
+                timing.push(r.timing);
+                model_rows.push(r.row);
+            }
         }
         if model_rows.len() > 1 {
             let refs: Vec<&ScoreRow> = model_rows.iter().collect();
@@ -241,6 +374,8 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         "preset": a.preset.name(),
         "train_configs": presets,
         "timing": timing,
+        "jobs_side_by_side": workers,
+        "wall_s": started.elapsed().as_secs_f64(),
         "rows": rows,
     });
     let jp = out.join("table.json");

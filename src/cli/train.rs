@@ -63,13 +63,14 @@ pub fn train_scene(
     cfg: &TrainConfig,
     out: &Path,
     resume: bool,
+    progress: bool,
 ) -> anyhow::Result<TrainOutcome> {
     let train_recs = ds.load(scene, Part::Train)?;
     let val_recs = ds.load(scene, Part::Val)?;
     let opts = TrainOptions {
         resume,
         stop_after_epochs: None,
-        progress: true,
+        progress,
         dataset: ds.card.name.clone(),
         scene: scene.to_string(),
     };
@@ -120,6 +121,6 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
             a.preset,
         )
     });
-    train_scene(&ds, &a.scene, &cfg, &out, a.resume)?;
+    train_scene(&ds, &a.scene, &cfg, &out, a.resume, true)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -10,7 +10,7 @@
 
 use burn::module::{Module, Param};
 use burn::nn::Linear;
-use burn::tensor::activation::{sigmoid, tanh};
+use burn::tensor::activation::sigmoid;
 use burn::tensor::{Tensor, TensorData};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -74,16 +74,27 @@ impl LstmCell {
     }
 
     /// `(h, c) ← cell(x, (h, c))`.
+    ///
+    /// Written with one sigmoid over all four gates and `tanh(x) = 2σ(2x) − 1` instead of
+    /// `tanh`: the same function, but burn's CPU backend evaluates every activation with scalar
+    /// libm calls, and `tanhf` (which calls `expm1f`) took 28 % of a univ evaluation's time in a
+    /// `perf` profile against 9 % for all the `expf` of the sigmoids. The pre-activation of the
+    /// cell gate is doubled (one broadcast multiply) so that the single sigmoid covers it too.
     pub fn forward(&self, x: Tensor<2>, h: Tensor<2>, c: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let hd = self.hidden;
         let g = self.gates.forward(Tensor::cat(vec![x, h], 1));
-        let mut parts = g.chunk(4, 1).into_iter();
+        let mut scale = vec![1.0f32; 4 * hd];
+        scale[2 * hd..3 * hd].fill(2.0);
+        let scale = Tensor::<2>::from_data(TensorData::new(scale, [1, 4 * hd]), &g.device());
+        let s = sigmoid(g * scale);
+        let mut parts = s.chunk(4, 1).into_iter();
         let (Some(i), Some(f), Some(gg), Some(o)) =
             (parts.next(), parts.next(), parts.next(), parts.next())
         else {
             unreachable!("chunk(4) of a [M, 4H] tensor gives 4 parts")
         };
-        let c = sigmoid(f) * c + sigmoid(i) * tanh(gg);
-        let h = sigmoid(o) * tanh(c.clone());
+        let c = f * c + i * (gg * 2.0 - 1.0);
+        let h = o * (sigmoid(c.clone() * 2.0) * 2.0 - 1.0);
         (h, c)
     }
 }

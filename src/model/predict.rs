@@ -2,10 +2,12 @@
 //! arrays for the metrics.
 //!
 //! - deterministic: the mean displacement is fed back at every step;
-//! - sampled: a displacement drawn from the predicted bivariate Gaussian is fed back (seeded
-//!   ChaCha RNG; the same seed gives the same samples). `samples` rollouts per agent (30 for the
-//!   paper's protocol: the mean ADE/FDE over the 30); the first `best_of` of them (20) are the
-//!   best-of-K samples.
+//! - sampled: a displacement drawn from the predicted bivariate Gaussian is fed back (a seeded
+//!   ChaCha RNG per batch, so the same seed gives the same samples whatever the thread count).
+//!   `samples` rollouts per agent (30 for the paper's protocol: the mean ADE/FDE over the 30);
+//!   the first `best_of` of them (20) are the best-of-K samples.
+//!
+//! Batches run side by side on worker threads ([`PredictConfig::threads`]).
 //!
 //! Only the observed positions enter the model; after that its own predictions do (relative
 //! positions and obstacle edges are recomputed from the predicted positions at every step).
@@ -45,6 +47,9 @@ pub struct PredictConfig {
     pub batch_size: usize,
     /// Padded pairs `B·N²` per batch (after replication).
     pub max_pairs: usize,
+    /// Worker threads running batches side by side (0: the machine's available parallelism).
+    /// The results do not depend on it.
+    pub threads: usize,
 }
 
 impl Default for PredictConfig {
@@ -55,6 +60,7 @@ impl Default for PredictConfig {
             seed: 0,
             batch_size: 64,
             max_pairs: 200_000,
+            threads: 0,
         }
     }
 }
@@ -235,6 +241,97 @@ pub struct Predictions {
     pub samples: usize,
 }
 
+/// The rollouts of one batch: the mean rollout, and the sampled ones (copy-major, as
+/// [`Observed::replicate`] lays them out).
+type BatchRollouts = (Vec<Vec<Vec<Point>>>, Option<Vec<Vec<Vec<Point>>>>);
+
+/// The RNG of batch `index`: every batch draws its samples from its own stream, so the samples
+/// depend on the seed and the batch plan but not on how many threads run the batches.
+fn batch_rng(seed: u64, index: usize) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed ^ ((index as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03)))
+}
+
+/// Worker threads for `jobs` jobs: `threads` (0: the machine's available parallelism).
+fn worker_count(threads: usize, jobs: usize) -> usize {
+    let t = if threads == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        threads
+    };
+    t.clamp(1, jobs.max(1))
+}
+
+/// `f(model, device, i)` for every `i < jobs`, on `threads` worker threads (each with its own
+/// clone of the model), results in job order. burn's CPU backend runs each operation on one
+/// thread, so independent batches are the parallelism there is.
+fn parallel_jobs<T, F>(
+    model: &Forecaster,
+    device: &Device,
+    jobs: usize,
+    threads: usize,
+    f: F,
+) -> Result<Vec<T>, ModelError>
+where
+    T: Send,
+    F: Fn(&Forecaster, &Device, usize) -> Result<T, ModelError> + Sync,
+{
+    let workers = worker_count(threads, jobs);
+    if workers <= 1 {
+        return (0..jobs).map(|i| f(model, device, i)).collect();
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let failed = std::sync::atomic::AtomicBool::new(false);
+    let mut slots: Vec<Option<Result<T, ModelError>>> = (0..jobs).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                let (model, device) = (model.clone(), device.clone());
+                let (next, failed, f) = (&next, &failed, &f);
+                scope.spawn(move || {
+                    let mut done = Vec::new();
+                    loop {
+                        if failed.load(std::sync::atomic::Ordering::Relaxed) {
+                            break;
+                        }
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        if i >= jobs {
+                            break;
+                        }
+                        let r = f(&model, &device, i);
+                        if r.is_err() {
+                            failed.store(true, std::sync::atomic::Ordering::Relaxed);
+                        }
+                        done.push((i, r));
+                    }
+                    done
+                })
+            })
+            .collect();
+        for h in handles {
+            match h.join() {
+                Ok(done) => {
+                    for (i, r) in done {
+                        slots[i] = Some(r);
+                    }
+                }
+                Err(p) => std::panic::resume_unwind(p),
+            }
+        }
+    });
+    let mut out = Vec::with_capacity(jobs);
+    for (i, s) in slots.into_iter().enumerate() {
+        match s {
+            Some(r) => out.push(r?),
+            None => {
+                return Err(ModelError::Tensor(format!(
+                    "prediction batch {i} did not run (an earlier batch failed)"
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Predicts every window of `windows` (cut from `recs`).
 pub fn predict(
     model: &Forecaster,
@@ -257,50 +354,63 @@ pub fn predict(
         pc.batch_size,
         (pc.max_pairs / reps).max(1),
     );
+    let rollouts = parallel_jobs(
+        model,
+        device,
+        batches.len(),
+        pc.threads,
+        |model, device, bi| -> Result<Option<BatchRollouts>, ModelError> {
+            let group: Vec<GraphWindow<'_>> = batches[bi].iter().map(|&i| gws[i].clone()).collect();
+            let mut rng = batch_rng(pc.seed, bi);
+            // The observed frames are the same for the mean and every sample: run them once.
+            let Some(obs) = observe(model, cfg, &group, protocol, device) else {
+                return Ok(None);
+            };
+            let sampled_obs = (pc.samples > 0).then(|| obs.replicate(pc.samples));
+            let mean = continue_rollout(
+                model,
+                cfg,
+                &group,
+                obs,
+                protocol,
+                Feed::Mean,
+                &mut rng,
+                device,
+            )?;
+            let sampled = match sampled_obs {
+                Some(sobs) => {
+                    let rep: Vec<GraphWindow<'_>> = (0..pc.samples)
+                        .flat_map(|_| group.iter().cloned())
+                        .collect();
+                    Some(continue_rollout(
+                        model,
+                        cfg,
+                        &rep,
+                        sobs,
+                        protocol,
+                        Feed::Sample,
+                        &mut rng,
+                        device,
+                    )?)
+                }
+                None => None,
+            };
+            Ok(Some((mean, sampled)))
+        },
+    )?;
     let mut out: Vec<Option<WindowPrediction>> = vec![None; gws.len()];
-    let mut rng = ChaCha8Rng::seed_from_u64(pc.seed);
     let (mut sum_ade, mut sum_fde, mut agents) = (0.0, 0.0, 0usize);
-    for idx in batches {
-        let group: Vec<GraphWindow<'_>> = idx.iter().map(|&i| gws[i].clone()).collect();
-        // The observed frames are the same for the mean and every sample: run them once.
-        let Some(obs) = observe(model, cfg, &group, protocol, device) else {
+    for (idx, r) in batches.iter().zip(rollouts) {
+        let Some((mean, sampled)) = r else {
             continue;
         };
-        let sampled_obs = (pc.samples > 0).then(|| obs.replicate(pc.samples));
-        let mean = continue_rollout(
-            model,
-            cfg,
-            &group,
-            obs,
-            protocol,
-            Feed::Mean,
-            &mut rng,
-            device,
-        )?;
-        let sampled = match sampled_obs {
-            Some(sobs) => {
-                let rep: Vec<GraphWindow<'_>> = (0..pc.samples)
-                    .flat_map(|_| group.iter().cloned())
-                    .collect();
-                Some(continue_rollout(
-                    model,
-                    cfg,
-                    &rep,
-                    sobs,
-                    protocol,
-                    Feed::Sample,
-                    &mut rng,
-                    device,
-                )?)
-            }
-            None => None,
-        };
+        let group_len = idx.len();
         for (g, &wi) in idx.iter().enumerate() {
             let samples = sampled.as_ref().map(|s| {
-                (0..group[g].agents())
+                (0..gws[wi].agents())
                     .map(|a| {
                         (0..pc.samples)
-                            .map(|k| s[k * group.len() + g][a].clone())
+                            .map(|k| s[k * group_len + g][a].clone())
                             .collect::<Vec<_>>()
                     })
                     .collect::<Vec<_>>()
