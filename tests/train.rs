@@ -225,3 +225,88 @@ fn a_non_finite_loss_stops_training_with_a_clear_message() {
         "no checkpoint of NaN weights written"
     );
 }
+
+/// Scheduled sampling: without a free window the training pass is the teacher-forced one; a free
+/// window is fed its own mean prediction, and each target is the true next position minus the
+/// fed position.
+#[test]
+fn scheduled_sampling_feeds_the_mean_and_targets_the_truth() {
+    use crowdbench::train::r#loop::training_forward;
+    let dev = backend::device();
+    let p = Protocol::default();
+    let recs = vec![synthetic_recording("ss", 6, 30, 3)];
+    let windows = windows_of(&recs, &p);
+    let angle = 0.7;
+    let gws: Vec<_> = windows[..2]
+        .iter()
+        .map(|w| GraphWindow::new(w, &recs, &p, p.len(), angle).expect("finite"))
+        .collect();
+    let cfg = tiny_config(ModelName::Hho);
+    let data = batch_data(&gws, true, 4.0, &p, p.len(), true);
+    let batch = Batch::new(&data, &dev);
+    let model = cfg.forecaster.init(&dev);
+    let vals = |t: Tensor<3>| t.try_into_vec_as::<f32>().expect("readable");
+    let run = |free: &[bool]| {
+        let (o, t) = training_forward(&model, &gws, &data, &batch, free, 4.0, &p, &dev)
+            .expect("forward")
+            .expect("targets");
+        (vals(o), vals(t))
+    };
+    let (o_tf, t_tf) = run(&[false, false]);
+    assert_eq!(o_tf, vals(model.forward(&batch, p.pred, &dev)));
+    assert_eq!(t_tf, vals(batch.target.clone().expect("target")));
+
+    let (o_ss, t_ss) = run(&[true, false]);
+    let n = data.dims.n;
+    let rows = 2 * n;
+    // Step 0 starts from the true last observed position: same output and target.
+    assert_eq!(o_ss[..rows * 5], o_tf[..rows * 5]);
+    assert_eq!(t_ss[..rows * 2], t_tf[..rows * 2]);
+    // Window 1 stays teacher-forced (windows of a batch are separate graphs).
+    for s in 0..p.pred {
+        let e = (s * rows + n) * 2;
+        assert_eq!(t_ss[e..e + 2 * n], t_tf[e..e + 2 * n], "step {s}");
+        let r = (s * rows + n) * 5;
+        assert_eq!(o_ss[r..r + 5 * n], o_tf[r..r + 5 * n], "step {s}");
+    }
+    // Window 0, agent 0: target(s) + Σ_{k<s} μ_k = true position(obs + s) − true position(obs − 1),
+    // all in the rotated frame.
+    let xy = &gws[0].positions[0];
+    let mut acc = [0.0f64; 2];
+    for s in 0..p.pred {
+        let t = p.obs - 1 + s;
+        let e = s * rows * 2;
+        let want = [
+            xy[t + 1][0] - xy[p.obs - 1][0],
+            xy[t + 1][1] - xy[p.obs - 1][1],
+        ];
+        let (sn, cs) = f64::sin_cos(angle);
+        let want = [cs * want[0] - sn * want[1], sn * want[0] + cs * want[1]];
+        let got = [t_ss[e] as f64 + acc[0], t_ss[e + 1] as f64 + acc[1]];
+        assert!(
+            (got[0] - want[0]).abs() < 1e-4 && (got[1] - want[1]).abs() < 1e-4,
+            "step {s}: {got:?} vs {want:?}"
+        );
+        let r = s * rows * 5;
+        acc[0] += o_ss[r] as f64;
+        acc[1] += o_ss[r + 1] as f64;
+    }
+    // After step 0 the fed window's outputs differ from teacher forcing.
+    assert_ne!(o_ss[rows * 5..rows * 5 + 5], o_tf[rows * 5..rows * 5 + 5]);
+}
+
+#[test]
+fn scheduled_sampling_runs_are_bit_identical() {
+    let (tr, va) = data();
+    let mut cfg = tiny_config(ModelName::Hh);
+    cfg.feed_predicted = 1.0;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = |name: &str| {
+        let out = dir.path().join(name);
+        let o = train(&cfg, &tr, &va, &out, &TrainOptions::default()).expect("train");
+        assert!(o.state.history.iter().all(|h| h.train_nll.is_finite()));
+        out
+    };
+    let (a, b) = (run("a"), run("b"));
+    assert_eq!(weights(&a), weights(&b));
+}

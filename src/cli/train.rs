@@ -41,6 +41,10 @@ pub struct TrainArgs {
     /// Override the preset's training windows per epoch (0: all).
     #[arg(long)]
     pub train_windows: Option<usize>,
+    /// Override the preset's scheduled-sampling probability: the share of training windows whose
+    /// predicted steps are fed the model's own mean prediction (0: teacher forcing).
+    #[arg(long)]
+    pub feed_predicted: Option<f64>,
 }
 
 /// The run directory of a (dataset, scene, model, preset) under `root` (`runs` by default).
@@ -111,6 +115,15 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
     }
     if let Some(w) = a.train_windows {
         cfg.train_windows_per_epoch = (w > 0).then_some(w);
+    }
+    if let Some(p) = a.feed_predicted {
+        if !(0.0..=1.0).contains(&p) {
+            return Err(super::UsageError(format!(
+                "--feed-predicted: found {p}, expected a probability between 0 and 1"
+            ))
+            .into());
+        }
+        cfg.feed_predicted = p;
     }
     let out = a.out.clone().unwrap_or_else(|| {
         run_dir(

@@ -118,7 +118,8 @@ impl Dims {
     }
 }
 
-fn rot(angle: f64, v: Point) -> [f32; 2] {
+/// `v` rotated by `angle` radians, as `f32`.
+pub fn rot(angle: f64, v: Point) -> [f32; 2] {
     let (s, c) = angle.sin_cos();
     [(c * v[0] - s * v[1]) as f32, (s * v[0] + c * v[1]) as f32]
 }

@@ -64,6 +64,12 @@ pub struct TrainConfig {
     pub val_windows: Option<usize>,
     /// Random rotation of every training window (augmentation).
     pub rotate: bool,
+    /// Scheduled sampling: the probability that a training window's 12 predicted steps are fed
+    /// the model's own mean prediction (as in the deterministic rollout) instead of the ground
+    /// truth, each target then being the true next position minus the fed one. 0: pure teacher
+    /// forcing (the usual S-RNN practice; runs written before this field existed).
+    #[serde(default)]
+    pub feed_predicted: f64,
     /// Seed of the shuffling, rotations and weight initialisation.
     pub seed: u64,
 }
@@ -97,6 +103,7 @@ impl TrainConfig {
             train_windows_per_epoch: None,
             val_windows: None,
             rotate: true,
+            feed_predicted: 0.0,
             seed: 42,
         };
         Ok(match preset {

@@ -1,8 +1,8 @@
 //! The training loop, written out by hand.
 //!
 //! Per epoch: a seeded shuffle of the training windows (optionally a subset), a random rotation
-//! per window, batches of similar-sized windows ([`plan_batches`]), the teacher-forced Gaussian
-//! NLL of the 12 predicted steps, backward, gradient clipping by the global norm over all
+//! per window, batches of similar-sized windows ([`plan_batches`]), the Gaussian NLL of the 12
+//! predicted steps (teacher-forced, or with scheduled sampling: [`training_forward`]), backward, gradient clipping by the global norm over all
 //! parameters ([`clip_global_norm`]; burn's `GradientClippingConfig::Norm` clips each tensor on
 //! its own), an Adam step. Then the deterministic-rollout ADE on the validation windows, the
 //! best checkpoint kept, early stopping after `patience` epochs without improvement.
@@ -27,9 +27,12 @@ use super::checkpoint::{self, EpochRecord, RunInfo, TrainState};
 use super::config::TrainConfig;
 use crate::data::{Protocol, Recording, Window};
 use crate::eval::metrics::{ade, fde};
+use crate::geometry::Point;
 use crate::model::Forecaster;
 use crate::model::backend::{self, Device};
-use crate::model::batch::{Batch, GraphWindow, batch_data, plan_batches};
+use crate::model::batch::{
+    Batch, BatchData, GraphWindow, StepTensors, batch_data, plan_batches, rot, step_features,
+};
 use crate::model::forecaster::gaussian_nll;
 use crate::model::predict::{PredictConfig, predict};
 
@@ -82,6 +85,94 @@ pub fn clip_global_norm<M: Module>(module: &M, grads: &mut GradientsParams, max_
         module.visit(&mut s);
     }
     norm
+}
+
+/// The training forward pass of one batch: the head outputs of the 12 predicted steps
+/// `[pred, B·N, 5]` and their targets `[pred, B·N, 2]`.
+///
+/// The observed frames are always the ground truth. Windows with `free[b]` set are then fed the
+/// model's own mean displacement (scheduled sampling; the values are read back, so no gradient
+/// flows through the fed positions, as in Bengio et al. 2015), and the target of each step is
+/// the true next position minus the position the model is at. Other windows are teacher-forced
+/// (target: the true next displacement). Without any free window this is exactly
+/// [`Forecaster::forward`] with the batch's own targets.
+#[allow(clippy::too_many_arguments)]
+pub fn training_forward(
+    model: &Forecaster,
+    gws: &[GraphWindow<'_>],
+    data: &BatchData,
+    batch: &Batch,
+    free: &[bool],
+    lambda_m: f64,
+    protocol: &Protocol,
+    device: &Device,
+) -> Result<Option<(Tensor<3>, Tensor<3>)>, TrainError> {
+    let Some(target) = batch.target.clone() else {
+        return Ok(None);
+    };
+    if !free.iter().any(|&f| f) {
+        return Ok(Some((model.forward(batch, protocol.pred, device), target)));
+    }
+    let dims = data.dims;
+    let (b, n) = (dims.b, dims.n);
+    let obs = protocol.obs;
+    let mut state = model.zero_state(dims, device);
+    let mut out = None;
+    for x in &batch.steps[..obs] {
+        let (o, s) = model.step(x, &batch.pair_mask, dims, state);
+        state = s;
+        out = Some(o);
+    }
+    let truth = |t: usize| -> Vec<Vec<Point>> {
+        gws.iter()
+            .map(|w| w.positions.iter().map(|p| p[t]).collect())
+            .collect()
+    };
+    let mut cur = truth(obs - 1);
+    let mut outs = Vec::with_capacity(protocol.pred);
+    let mut targets = vec![0.0f32; protocol.pred * b * n * 2];
+    for s in 0..protocol.pred {
+        let t = obs - 1 + s;
+        let Some(o) = out.take() else { break };
+        for (bi, w) in gws.iter().enumerate() {
+            for (i, p) in w.positions.iter().enumerate() {
+                let d = rot(
+                    w.angle_rad,
+                    [p[t + 1][0] - cur[bi][i][0], p[t + 1][1] - cur[bi][i][1]],
+                );
+                let e = ((s * b + bi) * n + i) * 2;
+                targets[e..e + 2].copy_from_slice(&d);
+            }
+        }
+        if s + 1 < protocol.pred {
+            let mu: Vec<f32> = o
+                .clone()
+                .try_into_vec_as::<f32>()
+                .map_err(|e| crate::model::ModelError::Tensor(format!("{e:?}")))?;
+            let mut next = truth(t + 1);
+            for (bi, w) in gws.iter().enumerate() {
+                if !free[bi] {
+                    continue;
+                }
+                for i in 0..w.agents() {
+                    let r = (bi * n + i) * 5;
+                    // The head works in the window's rotated frame: back to the world frame.
+                    let d = rot(-w.angle_rad, [mu[r] as f64, mu[r + 1] as f64]);
+                    next[bi][i] = [cur[bi][i][0] + d[0] as f64, cur[bi][i][1] + d[1] as f64];
+                }
+            }
+            let f = step_features(gws, dims, &next, Some(&cur), lambda_m);
+            let x = StepTensors::new(&f, dims, device);
+            let (o2, st) = model.step(&x, &batch.pair_mask, dims, state);
+            state = st;
+            out = Some(o2);
+            cur = next;
+        }
+        outs.push(o);
+    }
+    let target =
+        Tensor::<3>::from_data(TensorData::new(targets, [protocol.pred, b * n, 2]), device);
+    Ok(Some((Tensor::stack(outs, 0), target)))
 }
 
 /// Run-time options that are not part of the config.
@@ -267,6 +358,14 @@ pub fn train(
                 }
             })
             .collect();
+        // Drawn after the angles, and only when used, so teacher-forced runs keep their draws.
+        let free: Vec<bool> = if cfg.feed_predicted > 0.0 {
+            (0..train_w.len())
+                .map(|_| rng.random_bool(cfg.feed_predicted.clamp(0.0, 1.0)))
+                .collect()
+        } else {
+            vec![false; train_w.len()]
+        };
         let batches = plan_batches(
             &order,
             |i| train_w[i].agents.len(),
@@ -312,14 +411,24 @@ pub fn train(
                 true,
             );
             let batch = Batch::new(&data, &device);
-            let Some(target) = batch.target.clone() else {
+            let free_b: Vec<bool> = idx.iter().map(|&i| free[i]).collect();
+            let Some((out, target)) = training_forward(
+                &model,
+                &gws,
+                &data,
+                &batch,
+                &free_b,
+                cfg.forecaster.lambda_m,
+                &protocol,
+                &device,
+            )?
+            else {
                 continue;
             };
             let mask = Tensor::<1>::from_data(
                 TensorData::new(data.agent_mask.clone(), [data.agent_mask.len()]),
                 &device,
             );
-            let out = model.forward(&batch, protocol.pred, &device);
             let loss = gaussian_nll(out, target, mask);
             let value: f32 = loss.clone().into_scalar();
             if !value.is_finite() {
