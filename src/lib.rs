@@ -20,6 +20,7 @@ pub mod eval;
 pub mod fsutil;
 pub mod geometry;
 pub mod model;
+pub mod parallel;
 pub mod report;
 pub mod scenario;
 pub mod sim;

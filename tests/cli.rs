@@ -241,3 +241,76 @@ fn main_job_prints_five_scenes_and_average() {
     }
     assert!(s.contains("Trajnet++"), "the rules are printed: {s}");
 }
+
+/// The learned-model commands of the README at the `quick` preset, on hotel: `bench train`, then
+/// `bench eval --checkpoint`, then `bench table` for all six models (training what is missing,
+/// reusing what is there), twice: the second run trains nothing and writes the same table.
+#[test]
+fn train_eval_and_the_six_model_table_at_quick() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = dir.path().join("runs");
+    let run = runs.join("eth_ucy/hotel/hho_quick");
+    let run_s = run.display().to_string();
+    let o = bench(
+        &root(),
+        &[
+            "train", "--dataset", "eth_ucy", "--scene", "hotel", "--model", "hho", "--preset",
+            "quick", "--out", &run_s,
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(run.join("best/model.bpk").is_file() && run.join("loss_curve.csv").is_file());
+    let o = bench(
+        &root(),
+        &["eval", "--model", "hho", "--checkpoint", &run_s],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(s.contains("hho") && s.contains("hotel") && s.contains("paper protocol"), "{s}");
+
+    let out = dir.path().join("table");
+    let table = |out: &Path| {
+        let o = bench(
+            &root(),
+            &[
+                "table",
+                "--dataset",
+                "eth_ucy",
+                "--scenes",
+                "hotel",
+                "--preset",
+                "quick",
+                "--runs",
+                &runs.display().to_string(),
+                "--out",
+                &out.display().to_string(),
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        stderr(&o)
+    };
+    let first = table(&out);
+    // hho was trained above and is reused; the other three learned models are trained here.
+    let trained = |log: &str, m: &str| {
+        log.lines()
+            .any(|l| l.starts_with(&format!("{m} hotel: ")) && l.contains(" epochs ("))
+    };
+    assert!(!trained(&first, "hho"), "{first}");
+    for m in ["srnn", "social_attention", "hh"] {
+        assert!(trained(&first, m), "{m} not trained:\n{first}");
+    }
+    let md = std::fs::read_to_string(out.join("table.md")).unwrap();
+    for m in ["srnn", "social_attention", "hh", "hho", "cvm", "linear"] {
+        assert!(md.contains(&format!("| {m} | ")), "{m} missing:\n{md}");
+    }
+    assert!(md.contains("The paper's Table 1"), "{md}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("table.json")).unwrap()).unwrap();
+    assert_eq!(doc["rows"].as_array().map(Vec::len), Some(6));
+    let again = dir.path().join("table2");
+    let second = table(&again);
+    for m in ["srnn", "social_attention", "hh", "hho"] {
+        assert!(!trained(&second, m), "{m} trained again:\n{second}");
+    }
+    assert_eq!(md, std::fs::read_to_string(again.join("table.md")).unwrap());
+}

@@ -246,48 +246,8 @@ fn run_jobs(
         (!m.is_learned(), std::cmp::Reverse(cost[s.as_str()]), i)
     });
     let quiet = workers > 1;
-    if !quiet {
-        return order
-            .iter()
-            .map(|&i| run_job(a, ds, cfg, jobs[i].0, &jobs[i].1, false).map(|r| (i, r)))
-            .collect::<anyhow::Result<Vec<_>>>()
-            .map(|mut v| {
-                v.sort_by_key(|(i, _)| *i);
-                v.into_iter().map(|(_, r)| r).collect()
-            });
-    }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let failed = std::sync::atomic::AtomicBool::new(false);
-    let mut slots: Vec<Option<anyhow::Result<JobResult>>> = (0..jobs.len()).map(|_| None).collect();
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                let (next, failed, order) = (&next, &failed, &order);
-                scope.spawn(move || {
-                    let mut done = Vec::new();
-                    while !failed.load(std::sync::atomic::Ordering::Relaxed) {
-                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        let Some(&i) = order.get(k) else { break };
-                        let r = run_job(a, ds, cfg, jobs[i].0, &jobs[i].1, true);
-                        if r.is_err() {
-                            failed.store(true, std::sync::atomic::Ordering::Relaxed);
-                        }
-                        done.push((i, r));
-                    }
-                    done
-                })
-            })
-            .collect();
-        for h in handles {
-            match h.join() {
-                Ok(done) => {
-                    for (i, r) in done {
-                        slots[i] = Some(r);
-                    }
-                }
-                Err(p) => std::panic::resume_unwind(p),
-            }
-        }
+    let slots = crate::parallel::run_queue(jobs.len(), &order, vec![(); workers], |_, i| {
+        run_job(a, ds, cfg, jobs[i].0, &jobs[i].1, quiet)
     });
     // The first failure in job order is the one reported.
     let mut out = Vec::with_capacity(jobs.len());
@@ -318,12 +278,7 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .flat_map(|&m| scenes.iter().map(move |s| (m, s.clone())))
         .collect();
-    let workers = if a.jobs == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        a.jobs
-    }
-    .clamp(1, jobs.len().max(1));
+    let workers = crate::parallel::worker_count(a.jobs, jobs.len());
     let results = run_jobs(&a, &ds, &cfg, &jobs, workers)?;
     let mut rows: Vec<ScoreRow> = Vec::new();
     let mut timing: Vec<serde_json::Value> = Vec::new();

@@ -251,19 +251,8 @@ fn batch_rng(seed: u64, index: usize) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed ^ ((index as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03)))
 }
 
-/// Worker threads for `jobs` jobs: `threads` (0: the machine's available parallelism).
-fn worker_count(threads: usize, jobs: usize) -> usize {
-    let t = if threads == 0 {
-        std::thread::available_parallelism().map_or(1, |n| n.get())
-    } else {
-        threads
-    };
-    t.clamp(1, jobs.max(1))
-}
-
 /// `f(model, device, i)` for every `i < jobs`, on `threads` worker threads (each with its own
-/// clone of the model), results in job order. burn's CPU backend runs each operation on one
-/// thread, so independent batches are the parallelism there is.
+/// clone of the model; see [`crate::parallel`]), results in job order.
 fn parallel_jobs<T, F>(
     model: &Forecaster,
     device: &Device,
@@ -275,49 +264,12 @@ where
     T: Send,
     F: Fn(&Forecaster, &Device, usize) -> Result<T, ModelError> + Sync,
 {
-    let workers = worker_count(threads, jobs);
-    if workers <= 1 {
-        return (0..jobs).map(|i| f(model, device, i)).collect();
-    }
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let failed = std::sync::atomic::AtomicBool::new(false);
-    let mut slots: Vec<Option<Result<T, ModelError>>> = (0..jobs).map(|_| None).collect();
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = (0..workers)
-            .map(|_| {
-                let (model, device) = (model.clone(), device.clone());
-                let (next, failed, f) = (&next, &failed, &f);
-                scope.spawn(move || {
-                    let mut done = Vec::new();
-                    loop {
-                        if failed.load(std::sync::atomic::Ordering::Relaxed) {
-                            break;
-                        }
-                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                        if i >= jobs {
-                            break;
-                        }
-                        let r = f(&model, &device, i);
-                        if r.is_err() {
-                            failed.store(true, std::sync::atomic::Ordering::Relaxed);
-                        }
-                        done.push((i, r));
-                    }
-                    done
-                })
-            })
-            .collect();
-        for h in handles {
-            match h.join() {
-                Ok(done) => {
-                    for (i, r) in done {
-                        slots[i] = Some(r);
-                    }
-                }
-                Err(p) => std::panic::resume_unwind(p),
-            }
-        }
-    });
+    let workers = crate::parallel::worker_count(threads, jobs);
+    let states: Vec<(Forecaster, Device)> = (0..workers)
+        .map(|_| (model.clone(), device.clone()))
+        .collect();
+    let order: Vec<usize> = (0..jobs).collect();
+    let slots = crate::parallel::run_queue(jobs, &order, states, |(m, d), i| f(m, d, i));
     let mut out = Vec::with_capacity(jobs);
     for (i, s) in slots.into_iter().enumerate() {
         match s {
