@@ -254,19 +254,28 @@ fn train_eval_and_the_six_model_table_at_quick() {
     let o = bench(
         &root(),
         &[
-            "train", "--dataset", "eth_ucy", "--scene", "hotel", "--model", "hho", "--preset",
-            "quick", "--out", &run_s,
+            "train",
+            "--dataset",
+            "eth_ucy",
+            "--scene",
+            "hotel",
+            "--model",
+            "hho",
+            "--preset",
+            "quick",
+            "--out",
+            &run_s,
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(run.join("best/model.bpk").is_file() && run.join("loss_curve.csv").is_file());
-    let o = bench(
-        &root(),
-        &["eval", "--model", "hho", "--checkpoint", &run_s],
-    );
+    let o = bench(&root(), &["eval", "--model", "hho", "--checkpoint", &run_s]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = stdout(&o);
-    assert!(s.contains("hho") && s.contains("hotel") && s.contains("paper protocol"), "{s}");
+    assert!(
+        s.contains("hho") && s.contains("hotel") && s.contains("paper protocol"),
+        "{s}"
+    );
 
     let out = dir.path().join("table");
     let table = |out: &Path| {
