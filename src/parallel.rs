@@ -75,6 +75,30 @@ where
     slots
 }
 
+/// The results of [`run_queue`] in job order; if a job failed, the first error in job order (a
+/// job that never ran, which only happens after a failure, gets `missing(index)` when no error
+/// is found).
+pub fn into_results<T, E>(
+    slots: Vec<Option<Result<T, E>>>,
+    missing: impl Fn(usize) -> E,
+) -> Result<Vec<T>, E> {
+    let mut out = Vec::with_capacity(slots.len());
+    let mut never_ran = None;
+    for (i, s) in slots.into_iter().enumerate() {
+        match s {
+            Some(Ok(v)) => out.push(v),
+            Some(Err(e)) => return Err(e),
+            None => {
+                never_ran.get_or_insert(i);
+            }
+        }
+    }
+    match never_ran {
+        Some(i) => Err(missing(i)),
+        None => Ok(out),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -101,5 +125,20 @@ mod tests {
         );
         assert_eq!(out[3], Some(Err(3)));
         assert!(out[4..].iter().all(Option::is_none));
+    }
+
+    #[test]
+    fn the_error_is_reported_not_the_jobs_that_never_ran() {
+        // Job 5 runs first and fails; jobs 0-4 never run.
+        let order: Vec<usize> = (0..10).rev().skip(4).chain(0..4).collect();
+        let out = run_queue(
+            10,
+            &order,
+            vec![()],
+            |_, i| if i == 5 { Err(i) } else { Ok(i) },
+        );
+        assert_eq!(into_results(out, |_| 99), Err(5));
+        let ok = run_queue(3, &[0, 1, 2], vec![(), ()], |_, i| Ok::<_, usize>(i));
+        assert_eq!(into_results(ok, |_| 99), Ok(vec![0, 1, 2]));
     }
 }

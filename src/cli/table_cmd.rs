@@ -249,15 +249,13 @@ fn run_jobs(
     let slots = crate::parallel::run_queue(jobs.len(), &order, vec![(); workers], |_, i| {
         run_job(a, ds, cfg, jobs[i].0, &jobs[i].1, quiet)
     });
-    // The first failure in job order is the one reported.
-    let mut out = Vec::with_capacity(jobs.len());
-    for s in slots {
-        match s {
-            Some(r) => out.push(r?),
-            None => anyhow::bail!("a table job did not run because another one failed"),
-        }
-    }
-    Ok(out)
+    crate::parallel::into_results(slots, |i| {
+        anyhow::anyhow!(
+            "table job {} on {} did not run",
+            jobs[i].0.name(),
+            jobs[i].1
+        )
+    })
 }
 
 pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {

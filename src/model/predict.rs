@@ -270,18 +270,9 @@ where
         .collect();
     let order: Vec<usize> = (0..jobs).collect();
     let slots = crate::parallel::run_queue(jobs, &order, states, |(m, d), i| f(m, d, i));
-    let mut out = Vec::with_capacity(jobs);
-    for (i, s) in slots.into_iter().enumerate() {
-        match s {
-            Some(r) => out.push(r?),
-            None => {
-                return Err(ModelError::Tensor(format!(
-                    "prediction batch {i} did not run (an earlier batch failed)"
-                )));
-            }
-        }
-    }
-    Ok(out)
+    crate::parallel::into_results(slots, |i| {
+        ModelError::Tensor(format!("prediction batch {i} did not run"))
+    })
 }
 
 /// Predicts every window of `windows` (cut from `recs`).
