@@ -13,7 +13,7 @@ use serde_json::json;
 
 use super::eval::{BEST_OF, PAPER_SAMPLES, open_learned, predict_any, protocol_json};
 use super::train::{run_dir, train_scene};
-use crate::data::{Dataset, Part, windows_of};
+use crate::data::{Dataset, Part, Recording, Window, windows_of};
 use crate::eval::{MetricConfig, ScoreRow, average_row, score};
 use crate::model::ModelName;
 use crate::train::checkpoint::{read_json, resolve};
@@ -152,6 +152,12 @@ struct JobResult {
     timing: serde_json::Value,
 }
 
+/// A scene's test recordings and their windows, loaded once for all the jobs on that scene.
+struct TestPart {
+    recs: Vec<Recording>,
+    windows: Vec<Window>,
+}
+
 /// Trains (if missing) and evaluates one model on one scene.
 fn run_job(
     a: &TableArgs,
@@ -159,6 +165,7 @@ fn run_job(
     cfg: &MetricConfig,
     model: ModelName,
     scene: &str,
+    test: &TestPart,
     quiet: bool,
 ) -> anyhow::Result<JobResult> {
     let mut train_s = None;
@@ -187,21 +194,20 @@ fn run_job(
         None
     };
     let t0 = Instant::now();
-    let recs = ds.load(scene, Part::Test)?;
-    let windows = windows_of(&recs, &cfg.protocol);
+    let TestPart { recs, windows } = test;
     // Side by side with other jobs, each job predicts on one thread.
     let threads = if quiet { 1 } else { 0 };
     let (preds, extra) = predict_any(
         model,
         learned.as_ref(),
-        &recs,
-        &windows,
+        recs,
+        windows,
         &cfg.protocol,
         a.sample_seed,
         threads,
     )
     .with_context(|| format!("evaluating {} on {scene}", model.name()))?;
-    let tally = score(&recs, &windows, &preds, cfg);
+    let tally = score(recs, windows, &preds, cfg);
     let mut row = tally.row(&ds.card.name, scene, Part::Test.name(), model.name());
     row.extra.extend(extra);
     let eval_s = t0.elapsed().as_secs_f64();
@@ -229,17 +235,21 @@ fn run_jobs(
     jobs: &[(ModelName, String)],
     workers: usize,
 ) -> anyhow::Result<Vec<JobResult>> {
-    let mut cost: BTreeMap<&str, usize> = BTreeMap::new();
+    let mut tests: BTreeMap<&str, TestPart> = BTreeMap::new();
     for (_, scene) in jobs {
-        if !cost.contains_key(scene.as_str()) {
+        if !tests.contains_key(scene.as_str()) {
             let recs = ds.load(scene, Part::Test)?;
-            let pairs = windows_of(&recs, &cfg.protocol)
-                .iter()
-                .map(|w| w.agents.len() * w.agents.len())
-                .sum();
-            cost.insert(scene, pairs);
+            let windows = windows_of(&recs, &cfg.protocol);
+            tests.insert(scene, TestPart { recs, windows });
         }
     }
+    let cost: BTreeMap<&str, usize> = tests
+        .iter()
+        .map(|(&scene, t)| {
+            let pairs = t.windows.iter().map(|w| w.agents.len().pow(2)).sum();
+            (scene, pairs)
+        })
+        .collect();
     let mut order: Vec<usize> = (0..jobs.len()).collect();
     order.sort_by_key(|&i| {
         let (m, s) = &jobs[i];
@@ -247,7 +257,8 @@ fn run_jobs(
     });
     let quiet = workers > 1;
     let slots = crate::parallel::run_queue(jobs.len(), &order, vec![(); workers], |_, i| {
-        run_job(a, ds, cfg, jobs[i].0, &jobs[i].1, quiet)
+        let (model, scene) = &jobs[i];
+        run_job(a, ds, cfg, *model, scene, &tests[scene.as_str()], quiet)
     });
     crate::parallel::into_results(slots, |i| {
         anyhow::anyhow!(

@@ -209,25 +209,6 @@ pub fn continue_rollout(
     Ok(result)
 }
 
-/// Rolls out `windows` (rotation 0) once: `[window][agent][pred]` positions.
-pub fn rollout(
-    model: &Forecaster,
-    cfg: &ForecasterConfig,
-    windows: &[GraphWindow<'_>],
-    protocol: &Protocol,
-    feed: Feed,
-    rng: &mut ChaCha8Rng,
-    device: &Device,
-) -> Result<Vec<Vec<Vec<Point>>>, ModelError> {
-    match observe(model, cfg, windows, protocol, device) {
-        Some(obs) => continue_rollout(model, cfg, windows, obs, protocol, feed, rng, device),
-        None => Ok(windows
-            .iter()
-            .map(|w| vec![Vec::new(); w.agents()])
-            .collect()),
-    }
-}
-
 /// Predictions of every window plus the paper-protocol sums.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Predictions {
