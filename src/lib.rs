@@ -21,6 +21,7 @@ pub mod fsutil;
 pub mod geometry;
 pub mod model;
 pub mod parallel;
+pub mod pipeline;
 pub mod report;
 pub mod scenario;
 pub mod sim;

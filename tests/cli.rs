@@ -302,7 +302,7 @@ fn train_eval_and_the_six_model_table_at_quick() {
     // hho was trained above and is reused; the other three learned models are trained here.
     let trained = |log: &str, m: &str| {
         log.lines()
-            .any(|l| l.starts_with(&format!("{m} hotel: ")) && l.contains(" epochs ("))
+            .any(|l| l.starts_with(&format!("{m} on eth_ucy/hotel: trained (")))
     };
     assert!(!trained(&first, "hho"), "{first}");
     for m in ["srnn", "social_attention", "hh"] {
@@ -310,7 +310,10 @@ fn train_eval_and_the_six_model_table_at_quick() {
     }
     let md = std::fs::read_to_string(out.join("table.md")).unwrap();
     for m in ["srnn", "social_attention", "hh", "hho", "cvm", "linear"] {
-        assert!(md.contains(&format!("| {m} | ")), "{m} missing:\n{md}");
+        assert!(
+            md.contains(&format!("| {m} (quick) | ")),
+            "{m} missing:\n{md}"
+        );
     }
     assert!(md.contains("The paper's Table 1"), "{md}");
     let doc: serde_json::Value =

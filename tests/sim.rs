@@ -405,7 +405,7 @@ fn two_processes_write_the_same_dataset_bytes() {
     }
     assert_eq!(
         trees[0].len(),
-        6,
+        7,
         "{:?}",
         trees[0].iter().map(|f| &f.0).collect::<Vec<_>>()
     );

@@ -6,6 +6,7 @@ mod eval;
 mod geometry;
 mod model;
 mod model_util;
+mod run;
 mod scenario;
 mod sim;
 mod train;

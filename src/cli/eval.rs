@@ -1,4 +1,5 @@
-//! `bench eval`: score a model on the test split of a dataset's scenes.
+//! `bench eval`: score a baseline or a checkpoint on the test part (or `--split`) of a dataset's
+//! scenes, and print the table with the rules beside it.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -7,33 +8,34 @@ use anyhow::Context;
 use clap::Args;
 use serde_json::json;
 
-use crate::data::{Dataset, Part, windows_of};
-use crate::data::{Protocol, Recording, Window};
-use crate::eval::WindowPrediction;
-use crate::eval::{MetricConfig, ScoreRow, average_row, score, trajnet::trajnet_ndjson};
-use crate::model::predict::{PredictConfig, nll, predict};
-use crate::model::{Forecaster, ModelError, ModelName, backend, predict_baseline};
-use crate::train::{RunInfo, open_run};
+use crate::data::{Dataset, Part, WindowPrediction, WindowSet};
+use crate::eval::{MetricConfig, ScoreRow, average_row, trajnet::trajnet_ndjson};
+use crate::model::ModelName;
+use crate::pipeline::{EvalSettings, Predictor, evaluate};
+use crate::report::rules::{metric_rules, rules_text, sampling_rules};
+use crate::train::Preset;
 
 #[derive(Debug, Args)]
 pub struct EvalArgs {
-    /// Dataset name under datasets/ (eth_ucy) or a dataset directory (one `bench simulate` wrote).
-    #[arg(long, default_value = "eth_ucy")]
-    pub dataset: String,
-    /// Model to evaluate.
+    /// Dataset name under datasets/ (eth_ucy) or a dataset directory (one `bench simulate`
+    /// wrote) [default: the checkpoint's dataset, else eth_ucy].
+    #[arg(long)]
+    pub dataset: Option<String>,
+    /// Model to evaluate (a baseline; with --checkpoint it is read from the run's run.json).
     #[arg(long, value_enum)]
-    pub model: ModelName,
-    /// Evaluate only this scene (default: every scene of the dataset, plus their average).
+    pub model: Option<ModelName>,
+    /// Evaluate only this scene [default: every scene of the dataset, plus their average; with a
+    /// checkpoint on its own dataset: the scene it was trained for].
     #[arg(long)]
     pub scene: Option<String>,
-    /// Which part of the split to score.
+    /// Which part of each scene's split to score.
     #[arg(long, value_enum, default_value = "test")]
     pub split: Part,
     /// Body radius of the swept disc for obstacle collisions, metres.
     #[arg(long, default_value_t = 0.2)]
     pub body_radius_m: f64,
-    /// Run directory of a learned model (`bench train --out`); evaluates its best checkpoint on
-    /// the scene it was trained for.
+    /// Run directory of a learned model (`bench train --out`): its run.json names the model, the
+    /// dataset and the scene it was trained on; its best checkpoint is scored.
     #[arg(long)]
     pub checkpoint: Option<PathBuf>,
     /// Seed of the sampled rollouts of a learned model.
@@ -48,109 +50,29 @@ pub struct EvalArgs {
     pub predictions: Option<PathBuf>,
 }
 
-/// The output document's fixed part: protocol and every metric's rule and parameters.
-pub fn protocol_json(cfg: &MetricConfig, dt_s: f64) -> serde_json::Value {
-    json!({
-        "obs": cfg.protocol.obs,
-        "pred": cfg.protocol.pred,
-        "dt_s": dt_s,
-        "window_rule": "sgan",
-        "window_rule_text": "20 consecutive present frames, stride 1; a pedestrian counts if present in all 20; a window is kept if at least 2 count",
-        "best_of_rule": "per_agent",
-        "best_of_rule_text": "minADE_K and minFDE_K: the minimum over the K samples per agent, each chosen independently (Social-STGCNN / Trajectron++)",
-        "ade_fde": "mean over evaluated agents (all counted pedestrians of all windows) of the mean / final Euclidean error in metres",
-        "ped_collision": {
-            "rule": "trajnetplusplus",
-            "person_radius_m": cfg.ped_collision.person_radius_m,
-            "threshold_m": 2.0 * cfg.ped_collision.person_radius_m,
-            "inter_parts": cfg.ped_collision.inter_parts,
-            "frames": "prediction frames both tracks have",
-            "col_pred": "Col-I: vs the other agents' predictions in the window",
-            "col_gt": "Col-II: vs ground-truth neighbours (everyone in the window except those first seen after the observed part)",
-            "unit": "% of evaluated agents"
-        },
-        "obstacle_collision": {
-            "rule": "swept_disc_parry2d",
-            "body_radius_m": cfg.body_radius_m,
-            "path": "the last observed position followed by the predicted positions, joined by straight steps",
-            "unit": "% of predicted trajectories; gt_obstacle_col_pct is the ground truth's own rate"
-        }
-    })
-}
-
-/// Sampled rollouts per agent for the paper's protocol, and the best-of-K set.
-pub const PAPER_SAMPLES: usize = 30;
-pub const BEST_OF: usize = 20;
-
-/// Extra metrics of a row, by name.
-pub type Extras = Vec<(String, Option<f64>)>;
-
-/// Predictions of any model for one scene's windows, plus the learned models' extra metrics
-/// (paper protocol: mean ADE/FDE over 30 sampled rollouts; teacher-forced NLL).
-pub fn predict_any(
-    model: ModelName,
-    learned: Option<&(RunInfo, Forecaster)>,
-    recs: &[Recording],
-    windows: &[Window],
-    protocol: &Protocol,
-    sample_seed: u64,
-    threads: usize,
-) -> anyhow::Result<(Vec<WindowPrediction>, Extras)> {
-    let Some((info, fm)) = learned else {
-        return Ok((
-            predict_baseline(model, recs, windows, protocol)?,
-            Vec::new(),
-        ));
-    };
-    let device = backend::device();
-    let pc = PredictConfig {
-        samples: PAPER_SAMPLES,
-        best_of: BEST_OF,
-        seed: sample_seed,
-        threads,
-        ..PredictConfig::default()
-    };
-    let fc = &info.config.forecaster;
-    let p = predict(fm, fc, recs, windows, protocol, &pc, &device)?;
-    let nll = nll(fm, fc, recs, windows, protocol, &pc, &device)?;
-    Ok((
-        p.windows,
-        vec![
-            ("paper_ade_m".into(), p.paper_ade_m),
-            ("paper_fde_m".into(), p.paper_fde_m),
-            ("paper_samples".into(), Some(p.samples as f64)),
-            ("nll_nats".into(), nll),
-        ],
-    ))
-}
-
-/// Opens the checkpoint of a learned model (or refuses the flag for a baseline).
-pub fn open_learned(
-    model: ModelName,
-    checkpoint: Option<&std::path::Path>,
-) -> anyhow::Result<Option<(RunInfo, Forecaster)>> {
-    match (checkpoint, model.is_learned()) {
-        (Some(dir), true) => {
-            let (info, fm) = open_run(dir, &backend::device())
-                .with_context(|| format!("opening checkpoint {}", dir.display()))?;
-            if info.config.model != model {
+/// The predictor the arguments name.
+fn predictor(a: &EvalArgs) -> anyhow::Result<Predictor> {
+    match (&a.checkpoint, a.model) {
+        (Some(dir), model) => {
+            let p = Predictor::open(dir)?;
+            if let Some(m) = model.filter(|&m| m != p.model()) {
                 return Err(super::UsageError(format!(
-                    "--checkpoint {}: found a `{}` run, expected `{}`",
+                    "--model {}: the checkpoint {} is a `{}` run; expected --model {} or no --model",
+                    m.name(),
                     dir.display(),
-                    info.config.model.name(),
-                    model.name()
+                    p.model().name(),
+                    p.model().name()
                 ))
                 .into());
             }
-            Ok(Some((info, fm)))
+            Ok(p)
         }
-        (None, true) => Err(ModelError::Learned(model.name()).into()),
-        (Some(_), false) => Err(super::UsageError(format!(
-            "--checkpoint: `{}` is not a learned model",
-            model.name()
-        ))
+        (None, Some(m)) => Ok(Predictor::baseline(m)?),
+        (None, None) => Err(super::UsageError(
+            "expected --model (cvm or linear) or --checkpoint DIR (a run of a learned model)"
+                .into(),
+        )
         .into()),
-        (None, false) => Ok(None),
     }
 }
 
@@ -162,51 +84,74 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         ))
         .into());
     }
-    let learned = open_learned(a.model, a.checkpoint.as_deref())?;
-    let ds = Dataset::open(&a.dataset)?;
-    let scenes = match (&a.scene, &learned) {
-        (Some(s), Some((info, _))) if *s != info.scene => {
-            return Err(super::UsageError(format!(
-                "--scene {s}: the checkpoint was trained on the `{}` split; its test scene is the only one it may be scored on",
-                info.scene
-            ))
-            .into());
-        }
-        (None, Some((info, _))) => {
-            ds.scene(&info.scene)?;
-            vec![info.scene.clone()]
-        }
+    let predictor = predictor(&a)?;
+    let trained_on = predictor
+        .trained_on()
+        .map(|(d, s)| (d.to_string(), s.to_string()));
+    let dataset = a
+        .dataset
+        .clone()
+        .or_else(|| trained_on.as_ref().map(|(d, _)| d.clone()))
+        .unwrap_or_else(|| "eth_ucy".into());
+    let ds = Dataset::open(&dataset)?;
+    let scenes = match (&a.scene, &trained_on) {
         (Some(s), _) => {
             ds.scene(s)?;
             vec![s.clone()]
         }
-        (None, None) => ds.scenes(),
+        (None, Some((d, s))) if *d == ds.card.name => {
+            ds.scene(s)?;
+            vec![s.clone()]
+        }
+        (None, _) => crate::pipeline::table::ordered(ds.scenes()),
     };
     let cfg = MetricConfig {
         body_radius_m: a.body_radius_m,
         ..MetricConfig::default()
     };
+    let preset = predictor.preset().unwrap_or(Preset::Default);
+    let settings = EvalSettings::for_preset(preset, a.sample_seed);
+    let mut sets = Vec::new();
+    for scene in &scenes {
+        let set = WindowSet::load(&ds, scene, a.split, &cfg.protocol)?;
+        let set = if predictor.preset().is_some() {
+            set.subsample(settings.max_windows)
+        } else {
+            set
+        };
+        predictor.check_unseen(&set)?;
+        sets.push(set);
+    }
+    println!("{}", header(&predictor, &ds, a.split, &settings));
+    for set in &sets {
+        println!("  {}: {}", set.scene, set.describe());
+    }
     let mut rows: Vec<ScoreRow> = Vec::new();
     let mut ndjson: Vec<(PathBuf, String)> = Vec::new();
-    for scene in &scenes {
-        let recs = ds.load(scene, a.split)?;
-        let windows = windows_of(&recs, &cfg.protocol);
-        let (preds, extra) = predict_any(
-            a.model,
-            learned.as_ref(),
-            &recs,
-            &windows,
-            &cfg.protocol,
-            a.sample_seed,
-            0,
-        )?;
-        let tally = score(&recs, &windows, &preds, &cfg);
-        let mut row = tally.row(&ds.card.name, scene, a.split.name(), a.model.name());
-        row.extra.extend(extra);
-        rows.push(row);
+    for set in &sets {
+        if let Some(why) = set.empty_reason() {
+            eprintln!("warning: {why}");
+        }
+        let e = evaluate(&predictor, set, &cfg, &settings, 0).with_context(|| {
+            format!(
+                "evaluating {} on {}",
+                predictor.model().name(),
+                set.describe()
+            )
+        })?;
+        rows.push(e.row.clone());
         if let Some(dir) = &a.predictions {
-            for (i, rec) in recs.iter().enumerate() {
-                let pairs: Vec<_> = windows
+            for (i, rec) in set.recordings.iter().enumerate() {
+                let preds: Vec<WindowPrediction> = e
+                    .means
+                    .iter()
+                    .map(|m| WindowPrediction {
+                        mean: m.clone(),
+                        samples: None,
+                    })
+                    .collect();
+                let pairs: Vec<_> = set
+                    .windows
                     .iter()
                     .zip(&preds)
                     .filter(|(w, _)| w.recording == i)
@@ -214,63 +159,40 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
                 let files = trajnet_ndjson(rec, &pairs, &cfg.protocol);
                 let name = format!("{}.ndjson", rec.name);
                 ndjson.push((
-                    dir.join("ground_truth").join(scene).join(&name),
+                    dir.join("ground_truth").join(&set.scene).join(&name),
                     files.ground_truth,
                 ));
                 ndjson.push((
-                    dir.join(a.model.name()).join(scene).join(&name),
+                    dir.join(predictor.model().name())
+                        .join(&set.scene)
+                        .join(&name),
                     files.predictions,
                 ));
             }
         }
     }
-    if scenes.len() > 1 {
+    if sets.len() > 1 {
         let refs: Vec<&ScoreRow> = rows.iter().collect();
         let avg = average_row(&refs);
         rows.push(avg);
     }
-    print!("{}", super::table::format_rows(&rows));
-    println!(
-        "rules: SGAN windows (obs {}, pred {}, dt {} s); ADE/FDE in m, mean over agents; \
-         Col-I/Col-II as Trajnet++ (person radius {} m, inter_parts {}), % of agents; \
-         Obst: swept disc r {} m vs obstacles (parry2d), % of trajectories; GT = ground truth's own rate; \
-         average = unweighted mean of scenes",
-        cfg.protocol.obs,
-        cfg.protocol.pred,
-        ds.card.format.dt_s,
-        cfg.ped_collision.person_radius_m,
-        cfg.ped_collision.inter_parts,
-        cfg.body_radius_m
-    );
-    for r in rows.iter().filter(|r| !r.extra.is_empty()) {
-        let g = |k: &str| {
-            r.extra
-                .get(k)
-                .copied()
-                .flatten()
-                .map(|v| format!("{v:.3}"))
-                .unwrap_or_else(|| "-".into())
-        };
+    print!("{}", crate::report::text::format_rows(&rows));
+    println!("{}", rules_text(&cfg, ds.card.format.dt_s));
+    if predictor.preset() == Some(Preset::Quick) {
         println!(
-            "{} {}: paper protocol (mean over {} sampled rollouts) ADE {} m FDE {} m; NLL {} nats/step",
-            r.model,
-            r.scene,
-            r.extra
-                .get("paper_samples")
-                .copied()
-                .flatten()
-                .map(|v| format!("{v:.0}"))
-                .unwrap_or_else(|| "-".into()),
-            g("paper_ade_m"),
-            g("paper_fde_m"),
-            g("nll_nats")
+            "note: a `quick` checkpoint is a smoke test (tiny model, seconds of training), evaluated with {}; its numbers are not results",
+            settings.describe()
         );
     }
     if let Some(path) = &a.json {
         let doc = json!({
             "crowdbench_version": crate::VERSION,
-            "protocol": protocol_json(&cfg, ds.card.format.dt_s),
+            "protocol": metric_rules(&cfg, ds.card.format.dt_s),
+            "sampling": sampling_rules(&settings),
             "dataset": {"name": ds.card.name, "path": ds.root.display().to_string()},
+            "split": a.split.name(),
+            "test_sets": sets.iter().map(WindowSet::describe).collect::<Vec<_>>(),
+            "checkpoint": a.checkpoint.as_ref().map(|p| p.display().to_string()),
             "rows": rows,
         });
         let text = serde_json::to_string_pretty(&doc)? + "\n";
@@ -290,4 +212,26 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The line above the table: what is scored, by what, under which settings.
+fn header(p: &Predictor, ds: &Dataset, part: Part, settings: &EvalSettings) -> String {
+    let who = match p {
+        Predictor::Baseline(m) => format!("{} (baseline)", m.name()),
+        Predictor::Learned(c) => format!(
+            "{} (checkpoint {}, trained on the {} split of {}, preset {}; {})",
+            c.info.config.model.name(),
+            c.dir.display(),
+            c.info.scene,
+            c.info.dataset,
+            c.info.config.preset.name(),
+            settings.describe()
+        ),
+    };
+    format!(
+        "Scoring {who} on {} ({}), {} part of each scene's leave-one-out split:",
+        ds.card.name,
+        ds.root.display(),
+        part.name()
+    )
 }

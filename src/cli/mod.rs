@@ -2,9 +2,9 @@
 
 pub mod eval;
 pub mod obstacles;
+pub mod run;
 pub mod simulate;
 pub mod table;
-pub mod table_cmd;
 pub mod train;
 pub mod validate;
 
@@ -29,7 +29,10 @@ pub enum Command {
     /// Train a learned model (srnn, social_attention, hh, hho) on a scene's leave-one-out split.
     Train(train::TrainArgs),
     /// Train what is missing and write the paper's Table 1 for our runs (Markdown and JSON).
-    Table(table_cmd::TableArgs),
+    Table(table::TableArgs),
+    /// A scenario all the way to a report: simulate, train on synthetic and real, evaluate both
+    /// ways, compare the crowds, write reports/<name>/.
+    Run(run::RunArgs),
     /// Simulate a scenario and write its synthetic dataset.
     Simulate(simulate::SimulateArgs),
     /// Check scenario files without running them.
@@ -42,7 +45,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Eval(a) => eval::run(a),
         Command::Obstacles(a) => obstacles::run(a),
         Command::Train(a) => train::run(a),
-        Command::Table(a) => table_cmd::run(a),
+        Command::Table(a) => table::run(a),
+        Command::Run(a) => run::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Validate(a) => validate::run(a),
     }
@@ -58,6 +62,10 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
             || c.is::<crate::scenario::ScenarioError>()
             || c.is::<UsageError>()
             || c.is::<crate::model::ModelError>()
+            || c.downcast_ref::<crate::pipeline::PipelineError>()
+                .is_some_and(crate::pipeline::PipelineError::is_bad_input)
+            || c.downcast_ref::<crate::report::ReportError>()
+                .is_some_and(crate::report::ReportError::is_bad_input)
             || c.downcast_ref::<crate::train::TrainError>()
                 .is_some_and(crate::train::TrainError::is_bad_input)
     });

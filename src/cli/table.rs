@@ -1,77 +1,118 @@
-//! Plain-text table of score rows for the terminal.
+//! `bench table`: the paper's Table 1 for our runs. Trains what is missing (leave-one-scene-out,
+//! one run per model and scene), evaluates every model on every scene's test part under the
+//! three protocols, and writes Markdown and JSON.
 
-use crate::eval::ScoreRow;
+use std::path::PathBuf;
+use std::process::ExitCode;
 
-fn f(x: Option<f64>, digits: usize) -> String {
-    x.map(|v| format!("{v:.digits$}"))
-        .unwrap_or_else(|| "-".into())
+use clap::Args;
+
+use crate::data::Dataset;
+use crate::model::ModelName;
+use crate::pipeline::progress::Progress;
+use crate::pipeline::table::{TableRequest, ordered, table};
+use crate::pipeline::{EvalSettings, estimate};
+use crate::report::output::{check_output, json_text, write_dir_atomic, write_file};
+use crate::train::Preset;
+
+#[derive(Debug, Args)]
+pub struct TableArgs {
+    /// Dataset name under datasets/ or a dataset directory.
+    #[arg(long, default_value = "eth_ucy")]
+    pub dataset: String,
+    /// Models, comma-separated.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "srnn,social_attention,hh,hho,cvm,linear"
+    )]
+    pub models: Vec<ModelName>,
+    /// Scenes, comma-separated (default: all of the dataset).
+    #[arg(long, value_delimiter = ',')]
+    pub scenes: Option<Vec<String>>,
+    /// Training preset of the learned models (and the evaluation settings that go with it).
+    #[arg(long, value_enum, default_value = "default")]
+    pub preset: Preset,
+    /// Where the runs live (`<runs>/<dataset>/<scene>/<model>_<preset>`); finished runs are
+    /// reused, unfinished ones resumed.
+    #[arg(long, default_value = "runs")]
+    pub runs: PathBuf,
+    /// Output directory [default: reports/table_<dataset>_<preset>, with the scenes and models
+    /// appended when they are not all of them].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Seed of the sampled rollouts.
+    #[arg(long, default_value_t = 0)]
+    pub sample_seed: u64,
+    /// (model, scene) jobs run side by side (0: the machine's available parallelism). burn's CPU
+    /// backend computes on one thread, so on 2 cores two jobs at once halve the time; the
+    /// numbers do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub jobs: usize,
 }
 
-/// Formats rows as an aligned table (one line per scene, the average last).
-pub fn format_rows(rows: &[ScoreRow]) -> String {
-    let header = [
-        "model",
-        "scene",
-        "windows",
-        "agents",
-        "ADE m",
-        "FDE m",
-        "minADE",
-        "minFDE",
-        "Col-I %",
-        "Col-II %",
-        "GT Col %",
-        "Obst %",
-        "GT Obst %",
-    ];
-    let body: Vec<Vec<String>> = rows
-        .iter()
-        .map(|r| {
-            vec![
-                r.model.clone(),
-                r.scene.clone(),
-                r.windows.to_string(),
-                r.agents.to_string(),
-                f(r.ade_m, 3),
-                f(r.fde_m, 3),
-                f(r.min_ade_m, 3),
-                f(r.min_fde_m, 3),
-                f(r.col_pred_pct, 2),
-                f(r.col_gt_pct, 2),
-                f(r.gt_col_gt_pct, 2),
-                f(r.obstacle_col_pct, 2),
-                f(r.gt_obstacle_col_pct, 2),
-            ]
-        })
-        .collect();
-    let widths: Vec<usize> = (0..header.len())
-        .map(|c| {
-            body.iter()
-                .map(|r| r[c].len())
-                .chain([header[c].len()])
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    let line = |cells: Vec<String>| {
-        cells
-            .iter()
-            .enumerate()
-            .map(|(c, s)| {
-                if c < 2 {
-                    format!("{s:<w$}", w = widths[c])
-                } else {
-                    format!("{s:>w$}", w = widths[c])
-                }
-            })
-            .collect::<Vec<_>>()
-            .join("  ")
-    };
-    let mut out = line(header.iter().map(|s| s.to_string()).collect());
-    out.push('\n');
-    for r in body {
-        out.push_str(&line(r));
-        out.push('\n');
+/// `reports/table_<dataset>_<preset>[_scenes-…][_models-…]`: named after what it holds.
+fn default_out(ds: &Dataset, a: &TableArgs, scenes: &[String]) -> PathBuf {
+    let mut name = format!("table_{}_{}", ds.card.name, a.preset.name());
+    if scenes.len() < ds.scenes().len() {
+        name += &format!("_scenes-{}", scenes.join("-"));
     }
-    out
+    let all: Vec<ModelName> = ModelName::ALL.to_vec();
+    if a.models != all {
+        let m: Vec<&str> = a.models.iter().map(|m| m.name()).collect();
+        name += &format!("_models-{}", m.join("-"));
+    }
+    PathBuf::from("reports").join(name)
+}
+
+pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
+    let ds = Dataset::open(&a.dataset)?;
+    let scenes = match &a.scenes {
+        Some(s) => {
+            for x in s {
+                ds.scene(x)?;
+            }
+            ordered(s.clone())
+        }
+        None => ordered(ds.scenes()),
+    };
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&ds, &a, &scenes));
+    // Before hours of work: the output must be writable and not somebody else's directory.
+    check_output(&out, "table.json")?;
+    let settings = EvalSettings::for_preset(a.preset, a.sample_seed);
+    let req = TableRequest {
+        dataset: ds.clone(),
+        scenes: scenes.clone(),
+        models: a.models.clone(),
+        preset: a.preset,
+        runs: a.runs.clone(),
+        settings,
+        workers: a.jobs,
+    };
+    let progress = Progress::new(true);
+    progress.line(estimate::table_line(&req)?);
+    let report = table(&req, &progress)?;
+    if a.preset == Preset::Quick {
+        println!(
+            "preset quick: a smoke test (tiny models, {}), not a result",
+            settings.describe()
+        );
+    }
+    print!("{}", crate::report::text::format_rows(&report.rows));
+    let md = report.markdown();
+    write_dir_atomic(&out, |dir| {
+        let jp = dir.join("table.json");
+        write_file(dir, "table.json", json_text(&jp, &report)?.as_bytes())?;
+        write_file(dir, "table.md", md.as_bytes())
+    })?;
+    eprintln!(
+        "wrote {} and {}",
+        out.join("table.md").display(),
+        out.join("table.json").display()
+    );
+    Ok(ExitCode::SUCCESS)
 }

@@ -9,7 +9,8 @@ use clap::Args;
 
 use crate::data::{Dataset, Part};
 use crate::model::ModelName;
-use crate::train::{Preset, TrainConfig, TrainOptions, TrainOutcome, train};
+use crate::pipeline::job::run_dir;
+use crate::train::{Preset, TrainConfig, TrainOptions, train};
 
 #[derive(Debug, Args)]
 pub struct TrainArgs {
@@ -47,62 +48,6 @@ pub struct TrainArgs {
     pub feed_predicted: Option<f64>,
 }
 
-/// The run directory of a (dataset, scene, model, preset) under `root` (`runs` by default).
-pub fn run_dir(
-    root: &Path,
-    dataset: &str,
-    scene: &str,
-    model: ModelName,
-    preset: Preset,
-) -> PathBuf {
-    root.join(dataset)
-        .join(scene)
-        .join(format!("{}_{}", model.name(), preset.name()))
-}
-
-/// Trains (or resumes) one run and prints a summary line to stderr.
-pub fn train_scene(
-    ds: &Dataset,
-    scene: &str,
-    cfg: &TrainConfig,
-    out: &Path,
-    resume: bool,
-    progress: bool,
-) -> anyhow::Result<TrainOutcome> {
-    let train_recs = ds.load(scene, Part::Train)?;
-    let val_recs = ds.load(scene, Part::Val)?;
-    let opts = TrainOptions {
-        resume,
-        stop_after_epochs: None,
-        progress,
-        dataset: ds.card.name.clone(),
-        scene: scene.to_string(),
-    };
-    let t0 = Instant::now();
-    let outcome = train(cfg, &train_recs, &val_recs, out, &opts)
-        .with_context(|| format!("training {} on {scene}", cfg.model.name()))?;
-    let s = &outcome.state;
-    eprintln!(
-        "{} {scene}: {} epochs ({}), best epoch {} val ADE {}, {} windows/s, {:.1} s; run in {}",
-        cfg.model.name(),
-        s.epochs_done,
-        s.finished.as_deref().unwrap_or("not finished"),
-        s.best_epoch
-            .map(|e| e.to_string())
-            .unwrap_or_else(|| "-".into()),
-        s.best_val_ade_m
-            .map(|v| format!("{v:.3} m"))
-            .unwrap_or_else(|| "-".into()),
-        outcome
-            .windows_per_s
-            .map(|v| format!("{v:.1}"))
-            .unwrap_or_else(|| "-".into()),
-        t0.elapsed().as_secs_f64(),
-        out.display()
-    );
-    Ok(outcome)
-}
-
 pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
     let ds = Dataset::open(&a.dataset)?;
     ds.scene(&a.scene)?;
@@ -134,6 +79,38 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
             a.preset,
         )
     });
-    train_scene(&ds, &a.scene, &cfg, &out, a.resume, true)?;
+    let train_recs = ds.load(&a.scene, Part::Train)?;
+    let val_recs = ds.load(&a.scene, Part::Val)?;
+    let opts = TrainOptions {
+        resume: a.resume,
+        stop_after_epochs: None,
+        progress: true,
+        bars: None,
+        dataset: ds.card.name.clone(),
+        scene: a.scene.clone(),
+    };
+    let t0 = Instant::now();
+    let outcome = train(&cfg, &train_recs, &val_recs, &out, &opts)
+        .with_context(|| format!("training {} on {}", cfg.model.name(), a.scene))?;
+    let s = &outcome.state;
+    eprintln!(
+        "{} {}: {} epochs ({}), best epoch {} val ADE {}, {} windows/s, {:.1} s; run in {}",
+        cfg.model.name(),
+        a.scene,
+        s.epochs_done,
+        s.finished.as_deref().unwrap_or("not finished"),
+        s.best_epoch
+            .map(|e| e.to_string())
+            .unwrap_or_else(|| "-".into()),
+        s.best_val_ade_m
+            .map(|v| format!("{v:.3} m"))
+            .unwrap_or_else(|| "-".into()),
+        outcome
+            .windows_per_s
+            .map(|v| format!("{v:.1}"))
+            .unwrap_or_else(|| "-".into()),
+        t0.elapsed().as_secs_f64(),
+        out.display()
+    );
     Ok(ExitCode::SUCCESS)
 }

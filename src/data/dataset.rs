@@ -112,18 +112,25 @@ pub fn recording_of(stem: &str) -> &str {
 }
 
 impl Dataset {
-    /// Opens `name_or_path`: an existing directory, else `datasets/<name>` under the current
-    /// directory, else under this crate's source tree (so `--dataset eth_ucy` works from
-    /// anywhere with a checkout).
+    /// Opens `name_or_path`: a directory holding a `dataset.json`; else, for a bare name,
+    /// `datasets/<name>` or `datasets/synthetic/<name>` (where `bench simulate` writes) under the
+    /// current directory, else `datasets/<name>` under this crate's source tree (so
+    /// `--dataset eth_ucy` works from anywhere with a checkout).
     pub fn open(name_or_path: &str) -> Result<Dataset, DataError> {
         let direct = PathBuf::from(name_or_path);
-        let candidates = [
-            direct.clone(),
-            Path::new("datasets").join(name_or_path),
-            Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("datasets")
-                .join(name_or_path),
-        ];
+        let bare =
+            !name_or_path.contains(['/', '\\']) && name_or_path != "." && name_or_path != "..";
+        let mut candidates = vec![direct];
+        if bare {
+            candidates.push(Path::new("datasets").join(name_or_path));
+            candidates.push(Path::new("datasets/synthetic").join(name_or_path));
+            candidates.push(
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("datasets")
+                    .join(name_or_path),
+            );
+        }
+        candidates.dedup();
         let root = candidates
             .iter()
             .find(|p| p.join("dataset.json").is_file())

@@ -7,11 +7,15 @@
 pub mod dataset;
 pub mod ethucy;
 pub mod obstacle_fit;
+pub mod prediction;
 pub mod recording;
+pub mod window_set;
 pub mod windows;
 
 pub use dataset::{Dataset, DatasetCard, Part};
+pub use prediction::WindowPrediction;
 pub use recording::{Provenance, Recording, Row};
+pub use window_set::WindowSet;
 pub use windows::{AgentTrack, PartialTrack, Protocol, Window, windows, windows_of};
 
 /// Errors of the data layer; each names the file and, where there is one, the line or field.
@@ -46,10 +50,10 @@ pub enum DataError {
     #[error("{path}: empty: no trajectory rows; expected at least one `frame_id ped_id x y` line")]
     Empty { path: String },
     #[error(
-        "no dataset `{name}`: none of {tried:?} exists; expected a dataset name under datasets/ or a directory with a dataset.json"
+        "no dataset `{name}`: none of {} exists; expected a dataset name under datasets/ or a directory with a dataset.json", tried.join(", ")
     )]
     NoDataset { name: String, tried: Vec<String> },
-    #[error("{dataset}: no scene `{scene}`; expected one of {known:?}")]
+    #[error("{dataset}: no scene `{scene}`; expected one of {}", known.join(", "))]
     NoScene {
         dataset: String,
         scene: String,

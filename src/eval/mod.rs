@@ -6,4 +6,4 @@ pub mod score;
 pub mod trajnet;
 
 pub use metrics::PedCollisionRule;
-pub use score::{MetricConfig, ScoreRow, Tally, WindowPrediction, average_row, score};
+pub use score::{CRITICAL_RULE, MetricConfig, SampledScores, ScoreRow, Tally, average_row, score};

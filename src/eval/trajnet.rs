@@ -9,8 +9,8 @@
 use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
+use crate::data::WindowPrediction;
 use crate::data::{Protocol, Recording, Window};
-use crate::eval::WindowPrediction;
 
 /// The two ndjson texts for the windows of one recording.
 pub struct TrajnetFiles {

@@ -1,7 +1,7 @@
 //! The non-learned baselines: constant velocity and a linear least-squares fit.
 
+use crate::data::WindowPrediction;
 use crate::data::{Protocol, Window};
-use crate::eval::WindowPrediction;
 use crate::geometry::Point;
 
 /// Constant velocity: the last observed step, repeated `pred` times.

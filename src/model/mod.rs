@@ -39,8 +39,8 @@ pub enum ModelError {
     NotLearned(&'static str),
 }
 
+use crate::data::WindowPrediction;
 use crate::data::{Protocol, Recording, Window};
-use crate::eval::WindowPrediction;
 
 /// The models `bench` knows by name.
 #[derive(

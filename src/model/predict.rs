@@ -23,8 +23,8 @@ use super::batch::{
     Batch, Dims, GraphWindow, StepTensors, batch_data, plan_batches, step_features,
 };
 use super::forecaster::{Forecaster, ForecasterConfig, GraphState, gaussian_nll};
+use crate::data::WindowPrediction;
 use crate::data::{Protocol, Recording, Window};
-use crate::eval::WindowPrediction;
 use crate::eval::metrics::{ade, fde};
 use crate::geometry::Point;
 

@@ -6,7 +6,7 @@
 //! <out>/splits/<name>/val/<name>_val.txt           next `split.val`
 //! <out>/splits/<name>/test/<name>.txt              last `split.test`
 //! <out>/obstacles/<name>.json                      the scenario's obstacles
-//! <out>/scene.svg                                  picture of obstacles and tracks
+//! <out>/scene.svg, scene.png                       picture of obstacles and tracks (plotters)
 //! ```
 //!
 //! Everything is written into a temporary sibling directory which is then renamed into place,
@@ -156,11 +156,21 @@ pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> 
         PathBuf::from("dataset.json"),
         (serde_json::to_string_pretty(&card).unwrap_or_default() + "\n").into_bytes(),
     ));
-    files.push((
-        PathBuf::from("scene.svg"),
-        crate::report::svg::scene_svg(sc, rec).into_bytes(),
-    ));
+    let (svg, png) = scene_picture(sc, rec);
+    files.push((PathBuf::from("scene.svg"), svg.into_bytes()));
+    files.push((PathBuf::from("scene.png"), png));
     files
+}
+
+/// The dataset's picture: obstacles and every recorded track (plotters). A failure to draw
+/// leaves the picture empty rather than the dataset unwritten.
+fn scene_picture(sc: &Scenario, rec: &crate::data::Recording) -> (String, Vec<u8>) {
+    let plot = crate::report::figures::scene::SceneTracks {
+        title: format!("{}: obstacles and every recorded track", sc.name),
+        obstacles: &sc.obstacles,
+        tracks: crate::report::figures::scene::track_pieces(std::slice::from_ref(rec)),
+    };
+    crate::report::figures::render_bytes(&plot, "scene").unwrap_or_default()
 }
 
 /// Writes the dataset to `out_dir`: into `<out_dir>.tmp-<pid>` first, then renamed into place

@@ -184,6 +184,9 @@ pub struct TrainOptions {
     pub stop_after_epochs: Option<usize>,
     /// Show a progress bar (only honoured on a terminal).
     pub progress: bool,
+    /// Draw the bar inside this container (several runs side by side, `bench run`); its
+    /// prefix then names the dataset and scene.
+    pub bars: Option<indicatif::MultiProgress>,
     /// Dataset and scene, recorded in `run.json`.
     pub dataset: String,
     pub scene: String,
@@ -374,13 +377,22 @@ pub fn train(
         );
         let bar = show.then(|| {
             let b = indicatif::ProgressBar::new(batches.len() as u64);
+            let b = match &opts.bars {
+                Some(m) => m.add(b),
+                None => b,
+            };
             if let Ok(style) = indicatif::ProgressStyle::with_template(
                 "{prefix} [{bar:30}] {pos}/{len} batches {msg} ({elapsed})",
             ) {
                 b.set_style(style);
             }
+            let on = if opts.bars.is_some() {
+                format!(" on {}/{}", opts.dataset, opts.scene)
+            } else {
+                String::new()
+            };
             b.set_prefix(format!(
-                "{} epoch {}/{}",
+                "{}{on} epoch {}/{}",
                 cfg.model.name(),
                 epoch + 1,
                 cfg.epochs
@@ -463,7 +475,10 @@ pub fn train(
         train_secs += train_time;
         let (val_ade, val_fde) =
             validate(&model.valid(), cfg, val_recs, &val_w, &protocol, &infer)?;
-        if let Some(b) = &bar {
+        if let Some(b) = bar.as_ref().filter(|_| opts.bars.is_some()) {
+            // Side by side with other runs: the summary goes to the run's log line instead.
+            b.finish_and_clear();
+        } else if let Some(b) = &bar {
             b.finish_with_message(format!(
                 "NLL {:.3} val ADE {}",
                 loss_sum / loss_n.max(1.0),

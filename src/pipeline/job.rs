@@ -1,0 +1,260 @@
+//! A learned model's training run, as a cache entry: found and reused when its config and
+//! training data match, resumed when a killed run left it unfinished, trained when missing.
+//!
+//! Run directories: `<runs>/<dataset>/<scene>/<model>_<preset>` (what `bench train` and
+//! `bench table` write, so their runs are reused). When that directory holds a run of another
+//! config or other data (a `bench train --epochs 10`, or a dataset re-simulated from a changed
+//! scenario), the run goes to `<model>_<preset>-<key>` beside it, `key` the first 12 hex digits
+//! of the SHA-256 of the config and the data digest: nothing that is there is overwritten.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+use super::progress::Progress;
+use super::{During, PipelineError};
+use crate::data::{Dataset, Part};
+use crate::model::ModelName;
+use crate::train::checkpoint::{data_digest, read_json, resolve};
+use crate::train::{Preset, RunInfo, TrainConfig, TrainOptions, TrainState, train};
+
+/// What to train: a model at a preset on one scene's leave-one-out split.
+#[derive(Debug, Clone)]
+pub struct TrainJob {
+    pub dataset: Dataset,
+    pub scene: String,
+    pub model: ModelName,
+    pub preset: Preset,
+    /// The runs root (`runs`).
+    pub runs: PathBuf,
+    /// Retrain even when a finished run with the same config and data exists (it is replaced).
+    pub fresh: bool,
+}
+
+/// How a run came to be.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunStatus {
+    /// A finished run with the same config and data was found.
+    Reused,
+    /// An unfinished run with the same config and data was continued.
+    Resumed,
+    /// Trained from scratch.
+    Trained,
+}
+
+impl RunStatus {
+    pub fn name(self) -> &'static str {
+        match self {
+            RunStatus::Reused => "reused",
+            RunStatus::Resumed => "resumed",
+            RunStatus::Trained => "trained",
+        }
+    }
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct TrainedRun {
+    pub dir: PathBuf,
+    pub status: RunStatus,
+    pub info: RunInfo,
+    pub state: TrainState,
+    /// Seconds spent training in this command (`None` when reused).
+    pub train_s: Option<f64>,
+    pub windows_per_s: Option<f64>,
+}
+
+/// The canonical run directory of a (dataset, scene, model, preset) under `root`.
+pub fn run_dir(
+    root: &Path,
+    dataset: &str,
+    scene: &str,
+    model: ModelName,
+    preset: Preset,
+) -> PathBuf {
+    root.join(dataset)
+        .join(scene)
+        .join(format!("{}_{}", model.name(), preset.name()))
+}
+
+/// Whether `dir` holds a run of exactly this config and data.
+fn matches(dir: &Path, cfg: &TrainConfig, digest: &str) -> Option<bool> {
+    let info: RunInfo = read_json(&dir.join("run.json")).ok()?;
+    Some(info.config == *cfg && info.data_digest == digest)
+}
+
+/// Where the run of `cfg` on data `digest` lives (see the module doc).
+pub fn locate(canonical: &Path, cfg: &TrainConfig, digest: &str) -> PathBuf {
+    if !canonical.join("run.json").is_file() || matches(canonical, cfg, digest) == Some(true) {
+        return canonical.to_path_buf();
+    }
+    let mut h = Sha256::new();
+    h.update(serde_json::to_string(cfg).unwrap_or_default().as_bytes());
+    h.update(digest.as_bytes());
+    let key: String = h
+        .finalize()
+        .iter()
+        .take(6)
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let name = canonical
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    canonical.with_file_name(format!("{name}-{key}"))
+}
+
+/// The state of a finished run in `dir`, if it holds one.
+pub fn finished_run(dir: &Path) -> Option<TrainState> {
+    finished_state(dir)
+}
+
+fn finished_state(dir: &Path) -> Option<TrainState> {
+    resolve(dir, "last")
+        .and_then(|d| read_json::<TrainState>(&d.join("state.json")).ok())
+        .filter(|s| s.finished.is_some())
+}
+
+impl TrainJob {
+    /// `model on dataset/scene`, for messages.
+    pub fn label(&self) -> String {
+        format!(
+            "{} on {}/{}",
+            self.model.name(),
+            self.dataset.card.name,
+            self.scene
+        )
+    }
+
+    /// The preset's config for this model.
+    pub fn config(&self) -> Result<TrainConfig, PipelineError> {
+        Ok(TrainConfig::preset(self.preset, self.model)?)
+    }
+
+    /// Finds where the run lives and whether it is finished (loads the training data, whose
+    /// digest is part of the run's identity). Nothing is written.
+    pub fn plan(&self) -> Result<Plan, PipelineError> {
+        let what = || format!("training {}", self.label());
+        let cfg = self.config()?;
+        let train_recs = self.dataset.load(&self.scene, Part::Train).during(what)?;
+        let val_recs = self.dataset.load(&self.scene, Part::Val).during(what)?;
+        let digest = data_digest(&train_recs, &val_recs);
+        let canonical = run_dir(
+            &self.runs,
+            &self.dataset.card.name,
+            &self.scene,
+            self.model,
+            self.preset,
+        );
+        let dir = locate(&canonical, &cfg, &digest);
+        let finished = if self.fresh {
+            None
+        } else {
+            finished_state(&dir)
+        };
+        Ok(Plan {
+            dir,
+            cfg,
+            train_recs,
+            val_recs,
+            finished,
+        })
+    }
+
+    /// Trains the run if it is missing (or resumes it), else reuses it.
+    pub fn ensure(&self, progress: &Progress) -> Result<TrainedRun, PipelineError> {
+        let plan = self.plan()?;
+        self.run_plan(plan, progress)
+    }
+
+    /// Carries out a [`plan`](TrainJob::plan).
+    pub fn run_plan(&self, plan: Plan, progress: &Progress) -> Result<TrainedRun, PipelineError> {
+        let what = || format!("training {}", self.label());
+        let Plan {
+            dir,
+            cfg,
+            train_recs,
+            val_recs,
+            finished,
+        } = plan;
+        if let Some(state) = finished {
+            let info: RunInfo = read_json(&dir.join("run.json")).during(what)?;
+            return Ok(TrainedRun {
+                dir,
+                status: RunStatus::Reused,
+                info,
+                state,
+                train_s: None,
+                windows_per_s: None,
+            });
+        }
+        if self.fresh && dir.join("run.json").is_file() {
+            // Only a run of this very config and data is replaced: training is deterministic,
+            // so nothing is lost but the time.
+            std::fs::remove_dir_all(&dir).map_err(|e| PipelineError::io(&dir, &e))?;
+        }
+        let resume = dir.join("run.json").is_file();
+        let opts = TrainOptions {
+            resume,
+            stop_after_epochs: None,
+            progress: progress.has_bars(),
+            bars: progress.multi().cloned(),
+            dataset: self.dataset.card.name.clone(),
+            scene: self.scene.clone(),
+        };
+        let t0 = Instant::now();
+        let outcome = train(&cfg, &train_recs, &val_recs, &dir, &opts).during(what)?;
+        let info: RunInfo = read_json(&dir.join("run.json")).during(what)?;
+        Ok(TrainedRun {
+            dir,
+            status: if resume {
+                RunStatus::Resumed
+            } else {
+                RunStatus::Trained
+            },
+            info,
+            state: outcome.state,
+            train_s: Some(t0.elapsed().as_secs_f64()),
+            windows_per_s: outcome.windows_per_s,
+        })
+    }
+}
+
+/// Where a run lives, its config and data, and its state if it is finished.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    pub dir: PathBuf,
+    pub cfg: TrainConfig,
+    pub train_recs: Vec<crate::data::Recording>,
+    pub val_recs: Vec<crate::data::Recording>,
+    /// `Some` when a finished run of this config and data is there (and not `fresh`).
+    pub finished: Option<TrainState>,
+}
+
+/// The one-line summary of a run, as `bench train` prints it.
+pub fn summary_line(job: &TrainJob, run: &TrainedRun) -> String {
+    let s = &run.state;
+    format!(
+        "{}: {} ({} epochs, {}; best epoch {} val ADE {}{}){}; run in {}",
+        job.label(),
+        run.status.name(),
+        s.epochs_done,
+        s.finished.as_deref().unwrap_or("not finished"),
+        s.best_epoch
+            .map(|e| e.to_string())
+            .unwrap_or_else(|| "-".into()),
+        s.best_val_ade_m
+            .map(|v| format!("{v:.3} m"))
+            .unwrap_or_else(|| "-".into()),
+        run.windows_per_s
+            .map(|v| format!(", {v:.1} windows/s"))
+            .unwrap_or_default(),
+        run.train_s
+            .map(|t| format!(" in {t:.1} s"))
+            .unwrap_or_default(),
+        run.dir.display()
+    )
+}

@@ -1,0 +1,169 @@
+//! A predictor: a non-learned baseline, or a trained checkpoint that knows its model, its
+//! config and the dataset and scene it was trained on (`run.json`).
+
+use std::path::{Path, PathBuf};
+
+use super::PipelineError;
+use super::evaluate::EvalSettings;
+use crate::data::{WindowPrediction, WindowSet};
+use crate::eval::SampledScores;
+use crate::model::predict::{PredictConfig, nll, predict};
+use crate::model::{Forecaster, ModelName, backend, predict_baseline};
+use crate::train::{Preset, RunInfo, open_run};
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::tensor::Tensor;
+use sha2::{Digest, Sha256};
+
+/// A trained model ready to predict.
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    /// The run directory (`bench train --out`).
+    pub dir: PathBuf,
+    pub info: RunInfo,
+    pub model: Forecaster,
+    /// SHA-256 of the loaded weights' values, parameter by parameter in module order (the
+    /// `best` checkpoint, else `last`). Unlike the `.bpk` file's bytes, which hold a random id
+    /// per tensor, it is the same for the same weights.
+    pub weights_sha256: String,
+}
+
+/// Hashes every float parameter's shape and values in module order.
+struct WeightsHasher(Sha256);
+
+impl ModuleVisitor for WeightsHasher {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let data = param.val().into_data();
+        self.0.update(format!("{:?}", data.shape()).as_bytes());
+        self.0.update(data.as_bytes());
+    }
+}
+
+/// SHA-256 of a model's weights (see [`Checkpoint::weights_sha256`]).
+pub fn weights_digest(model: &Forecaster) -> String {
+    let mut h = WeightsHasher(Sha256::new());
+    model.visit(&mut h);
+    h.0.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// A baseline or a checkpoint.
+#[derive(Debug, Clone)]
+pub enum Predictor {
+    Baseline(ModelName),
+    Learned(Box<Checkpoint>),
+}
+
+impl Predictor {
+    /// A non-learned baseline; a learned model name is refused (it needs a checkpoint).
+    pub fn baseline(model: ModelName) -> Result<Predictor, PipelineError> {
+        if model.is_learned() {
+            return Err(crate::model::ModelError::Learned(model.name()).into());
+        }
+        Ok(Predictor::Baseline(model))
+    }
+
+    /// Opens a run directory: its `run.json` says which model it is.
+    pub fn open(dir: &Path) -> Result<Predictor, PipelineError> {
+        let device = backend::device();
+        let (info, model) = open_run(dir, &device).map_err(|e| {
+            PipelineError::from(e).during(format!("opening checkpoint {}", dir.display()))
+        })?;
+        let weights_sha256 = weights_digest(&model);
+        Ok(Predictor::Learned(Box::new(Checkpoint {
+            dir: dir.to_path_buf(),
+            info,
+            model,
+            weights_sha256,
+        })))
+    }
+
+    pub fn model(&self) -> ModelName {
+        match self {
+            Predictor::Baseline(m) => *m,
+            Predictor::Learned(c) => c.info.config.model,
+        }
+    }
+
+    /// The training preset of a checkpoint.
+    pub fn preset(&self) -> Option<Preset> {
+        match self {
+            Predictor::Baseline(_) => None,
+            Predictor::Learned(c) => Some(c.info.config.preset),
+        }
+    }
+
+    /// The (dataset, scene) a checkpoint was trained for.
+    pub fn trained_on(&self) -> Option<(&str, &str)> {
+        match self {
+            Predictor::Baseline(_) => None,
+            Predictor::Learned(c) => Some((&c.info.dataset, &c.info.scene)),
+        }
+    }
+
+    /// What identifies the predictions: the baseline's name, or the checkpoint's weights,
+    /// config and data digest.
+    pub fn digest(&self) -> String {
+        match self {
+            Predictor::Baseline(m) => m.name().to_string(),
+            Predictor::Learned(c) => format!(
+                "{} {} {} {}",
+                c.info.config.model.name(),
+                c.weights_sha256,
+                c.info.data_digest,
+                serde_json::to_string(&c.info.config).unwrap_or_default()
+            ),
+        }
+    }
+
+    /// Refuses to score a checkpoint on data it was trained on: another scene of the dataset it
+    /// was trained on (a leave-one-out run trained on every other scene's train part).
+    pub fn check_unseen(&self, set: &WindowSet) -> Result<(), PipelineError> {
+        match self.trained_on() {
+            Some((dataset, scene)) if dataset == set.dataset && scene != set.scene => {
+                Err(PipelineError::Usage(format!(
+                    "the checkpoint was trained on the `{scene}` split of {dataset}, whose train part holds the other scenes of {dataset}; scoring it on `{}` would test it on data it was trained on. Expected --scene {scene}, or another dataset",
+                    set.scene
+                )))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Predicts every window of `set`: point predictions (and samples for a learned model),
+    /// plus the learned model's sampled-rollout figures and NLL.
+    pub fn predict(
+        &self,
+        set: &WindowSet,
+        settings: &EvalSettings,
+        threads: usize,
+    ) -> Result<(Vec<WindowPrediction>, SampledScores), PipelineError> {
+        match self {
+            Predictor::Baseline(m) => Ok((
+                predict_baseline(*m, &set.recordings, &set.windows, &set.protocol)?,
+                SampledScores::default(),
+            )),
+            Predictor::Learned(c) => {
+                let device = backend::device();
+                let pc = PredictConfig {
+                    samples: settings.samples,
+                    best_of: settings.best_of,
+                    seed: settings.seed,
+                    threads,
+                    ..PredictConfig::default()
+                };
+                let fc = &c.info.config.forecaster;
+                let (recs, windows, protocol) = (&set.recordings, &set.windows, &set.protocol);
+                let p = predict(&c.model, fc, recs, windows, protocol, &pc, &device)?;
+                let nll = nll(&c.model, fc, recs, windows, protocol, &pc, &device)?;
+                Ok((
+                    p.windows,
+                    SampledScores {
+                        paper_ade_m: p.paper_ade_m,
+                        paper_fde_m: p.paper_fde_m,
+                        paper_samples: (p.samples > 0).then_some(p.samples),
+                        nll_nats: nll,
+                    },
+                ))
+            }
+        }
+    }
+}

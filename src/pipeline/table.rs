@@ -1,0 +1,180 @@
+//! `bench table`: every (model, scene) job of a dataset, side by side: train what is missing,
+//! evaluate on the scene's test part, collect the rows (and each model's average row).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::job::{TrainJob, summary_line};
+use super::progress::Progress;
+use super::{EvalSettings, PipelineError, Predictor, evaluate};
+use crate::data::{Dataset, Part, WindowSet};
+use crate::eval::{MetricConfig, ScoreRow, average_row};
+use crate::model::ModelName;
+use crate::report::rules::{metric_rules, sampling_rules};
+use crate::report::table::{DatasetRef, JobTiming, TableReport};
+use crate::train::{Preset, TrainConfig};
+
+/// What to tabulate.
+#[derive(Debug, Clone)]
+pub struct TableRequest {
+    pub dataset: Dataset,
+    pub scenes: Vec<String>,
+    pub models: Vec<ModelName>,
+    pub preset: Preset,
+    pub runs: PathBuf,
+    pub settings: EvalSettings,
+    /// Jobs side by side.
+    pub workers: usize,
+}
+
+/// The paper's scene order where the dataset has those scenes, then the rest sorted.
+pub fn ordered(mut scenes: Vec<String>) -> Vec<String> {
+    let paper = ["eth", "hotel", "zara1", "zara2", "univ"];
+    scenes.sort_by_key(|s| {
+        (
+            paper.iter().position(|p| p == s).unwrap_or(paper.len()),
+            s.clone(),
+        )
+    });
+    scenes
+}
+
+/// One (model, scene) job: train if missing, then evaluate.
+fn run_job(
+    req: &TableRequest,
+    cfg: &MetricConfig,
+    model: ModelName,
+    set: &WindowSet,
+    progress: &Progress,
+) -> Result<(ScoreRow, JobTiming), PipelineError> {
+    let (predictor, run) = if model.is_learned() {
+        let job = TrainJob {
+            dataset: req.dataset.clone(),
+            scene: set.scene.clone(),
+            model,
+            preset: req.preset,
+            runs: req.runs.clone(),
+            fresh: false,
+        };
+        let run = job.ensure(progress)?;
+        progress.line(summary_line(&job, &run));
+        (Predictor::open(&run.dir)?, Some(run))
+    } else {
+        (Predictor::baseline(model)?, None)
+    };
+    // Side by side with other jobs, each job predicts on one thread.
+    let threads = if req.workers > 1 { 1 } else { 0 };
+    let e = evaluate(&predictor, set, cfg, &req.settings, threads)
+        .map_err(|e| e.during(format!("evaluating {} on {}", model.name(), set.describe())))?;
+    let mut row = e.row;
+    row.preset = Some(req.preset.name().to_string());
+    progress.line(format!(
+        "{} on {}: ADE/FDE {} (eval {:.1} s)",
+        model.name(),
+        set.describe(),
+        crate::report::pair(row.ade_m, row.fde_m),
+        e.eval_s
+    ));
+    let timing = JobTiming {
+        model: model.name().into(),
+        scene: set.scene.clone(),
+        run: run.as_ref().map(|r| r.status.name().to_string()),
+        train_s: run.as_ref().and_then(|r| r.train_s),
+        train_windows_per_s: run.as_ref().and_then(|r| r.windows_per_s),
+        eval_s: e.eval_s,
+    };
+    Ok((row, timing))
+}
+
+/// Runs the table: jobs longest first (learned models before baselines, scenes with the most
+/// padded agent pairs first), results in job order.
+pub fn table(req: &TableRequest, progress: &Progress) -> Result<TableReport, PipelineError> {
+    let started = Instant::now();
+    let cfg = MetricConfig::default();
+    let mut sets: BTreeMap<&str, WindowSet> = BTreeMap::new();
+    for scene in &req.scenes {
+        let set = WindowSet::load(&req.dataset, scene, Part::Test, &cfg.protocol)?
+            .subsample(req.settings.max_windows);
+        if let Some(why) = set.empty_reason() {
+            progress.line(format!("warning: {why}"));
+        }
+        sets.insert(scene, set);
+    }
+    let jobs: Vec<(ModelName, &str)> = req
+        .models
+        .iter()
+        .flat_map(|&m| req.scenes.iter().map(move |s| (m, s.as_str())))
+        .collect();
+    let cost: BTreeMap<&str, usize> = sets
+        .iter()
+        .map(|(&s, t)| (s, t.windows.iter().map(|w| w.agents.len().pow(2)).sum()))
+        .collect();
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    order.sort_by_key(|&i| {
+        let (m, s) = jobs[i];
+        (!m.is_learned(), std::cmp::Reverse(cost[s]), i)
+    });
+    let workers = crate::parallel::worker_count(req.workers, jobs.len());
+    let req = TableRequest {
+        workers,
+        ..req.clone()
+    };
+    let slots = crate::parallel::run_queue(jobs.len(), &order, vec![(); workers], |_, i| {
+        let (model, scene) = jobs[i];
+        run_job(&req, &cfg, model, &sets[scene], progress)
+    });
+    let results = crate::parallel::into_results(slots, |i| {
+        PipelineError::Usage(format!(
+            "table job {} on {} did not run",
+            jobs[i].0.name(),
+            jobs[i].1
+        ))
+    })?;
+    let mut rows = Vec::new();
+    let mut timing = Vec::new();
+    let mut results = results.into_iter();
+    for _ in &req.models {
+        let mut model_rows = Vec::new();
+        for _ in &req.scenes {
+            if let Some((row, t)) = results.next() {
+                timing.push(t);
+                model_rows.push(row);
+            }
+        }
+        if model_rows.len() > 1 {
+            let refs: Vec<&ScoreRow> = model_rows.iter().collect();
+            let avg = average_row(&refs);
+            model_rows.push(avg);
+        }
+        rows.extend(model_rows);
+    }
+    let mut train_configs = BTreeMap::new();
+    for &m in &req.models {
+        if m.is_learned() {
+            train_configs.insert(m.name().to_string(), TrainConfig::preset(req.preset, m)?);
+        }
+    }
+    Ok(TableReport {
+        crowdbench_version: crate::VERSION.to_string(),
+        protocol: metric_rules(&cfg, req.dataset.card.format.dt_s),
+        sampling: sampling_rules(&req.settings),
+        dataset: DatasetRef {
+            name: req.dataset.card.name.clone(),
+            path: req.dataset.root.display().to_string(),
+        },
+        preset: req.preset.name().to_string(),
+        scenes: req.scenes.clone(),
+        models: req.models.iter().map(|m| m.name().to_string()).collect(),
+        test_sets: req
+            .scenes
+            .iter()
+            .map(|s| sets[s.as_str()].describe())
+            .collect(),
+        train_configs,
+        timing,
+        jobs_side_by_side: workers,
+        wall_s: started.elapsed().as_secs_f64(),
+        rows,
+    })
+}

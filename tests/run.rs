@@ -1,0 +1,286 @@
+//! `bench run`: a scenario to a report, its caches, its determinism and its atomic write.
+
+use std::path::{Path, PathBuf};
+
+use crate::util::{bench, root, stderr};
+
+/// A short copy of the shipped hotel_like scenario (200 s recorded) in `dir`, with `seed`.
+fn short_scenario(dir: &Path, seed: u64) -> PathBuf {
+    let text = std::fs::read_to_string(root().join("scenarios/hotel_like.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["seed"] = seed.into();
+    v["simulation"]["duration_s"] = 200.into();
+    v.as_object_mut().unwrap().remove("$schema");
+    let p = dir.join("hotel_short.json");
+    std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    p
+}
+
+fn run_args<'a>(dir: &'a Path, scenario: &'a Path, out: &'a str) -> Vec<String> {
+    vec![
+        "run".into(),
+        scenario.display().to_string(),
+        "--preset".into(),
+        "quick".into(),
+        "--runs".into(),
+        dir.join("runs").display().to_string(),
+        "--synthetic".into(),
+        dir.join("synthetic").display().to_string(),
+        "--real-dataset".into(),
+        root().join("datasets/eth_ucy").display().to_string(),
+        "--out".into(),
+        dir.join(out).display().to_string(),
+    ]
+}
+
+fn bench_run(dir: &Path, args: &[String]) -> String {
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = bench(dir, &a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    stderr(&o)
+}
+
+/// The report's files, the timing section taken out of report.json and report.md.
+fn report_bytes(out: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("timing");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let md = md.split("\n## Timing").next().unwrap().to_string();
+    let mut files = vec![
+        ("report.json".into(), serde_json::to_vec(&v).unwrap()),
+        ("report.md".into(), md.into_bytes()),
+    ];
+    let mut figs: Vec<PathBuf> = std::fs::read_dir(out.join("figures"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    figs.sort();
+    for f in figs {
+        files.push((
+            f.file_name().unwrap().to_string_lossy().into_owned(),
+            std::fs::read(&f).unwrap(),
+        ));
+    }
+    files
+}
+
+/// The whole job at `quick` on a short hotel_like: the report is complete; a second run reuses
+/// every cache and writes the same report; `--fresh` recomputes everything and gets the same
+/// bytes; a changed scenario invalidates the synthetic side only.
+#[test]
+fn run_report_caches_and_determinism() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sc = short_scenario(d, 7);
+    let first = bench_run(d, &run_args(d, &sc, "report_a"));
+    assert!(
+        first.contains("[2/6] simulate hotel_like: simulated"),
+        "{first}"
+    );
+    assert!(first.contains("estimated time"), "{first}");
+    assert_eq!(first.matches(": trained (").count(), 4, "{first}");
+    let out = d.join("report_a");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    // (hh, hho) × (trained on synthetic, real) + 2 baselines, each on both test sets.
+    assert_eq!(doc["rows"].as_array().unwrap().len(), 12);
+    assert_eq!(doc["transfer"].as_array().unwrap().len(), 4);
+    assert_eq!(doc["runs"].as_array().unwrap().len(), 4);
+    let hho = doc["transfer"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["model"] == "hho")
+        .unwrap();
+    for cell in hho["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap())
+    {
+        assert!(cell["ade_m"].as_f64().is_some(), "{hho}");
+    }
+    assert!(doc["provenance"]["git_commit"].is_string());
+    assert_eq!(doc["test_sets"][1]["scene"], "hotel");
+    let dists = doc["crowd_stats"]["distances"].as_array().unwrap();
+    assert!(
+        dists
+            .iter()
+            .any(|d| d["name"] == "speed_m_s" && d["w1"].is_number())
+    );
+    let figures = doc["figures"].as_array().unwrap();
+    assert!(figures.len() >= 6, "{figures:?}");
+    for f in figures {
+        for ext in ["png", "svg"] {
+            let p = out
+                .join("figures")
+                .join(format!("{}.{ext}", f["stem"].as_str().unwrap()));
+            assert!(p.is_file(), "{}", p.display());
+        }
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for section in [
+        "## Metrics on the synthetic test set",
+        "## Metrics on the real test set",
+        "## Transfer",
+        "## Obstacle-critical agents",
+        "## Crowd statistics",
+        "![",
+        "## Provenance",
+        "Preset `quick`",
+    ] {
+        assert!(md.contains(section), "{section} missing:\n{md}");
+    }
+
+    // Warm caches: nothing is simulated, trained or evaluated again; the same report.
+    let again = bench_run(d, &run_args(d, &sc, "report_a"));
+    assert!(again.contains("simulate hotel_like: cached"), "{again}");
+    assert_eq!(again.matches(": reused (").count(), 4, "{again}");
+    assert!(again.contains("12 cached, 0 to compute"), "{again}");
+    let a = report_bytes(&out);
+
+    // --fresh: everything recomputed, the same bytes apart from the timing.
+    let fresh = {
+        let mut args = run_args(d, &sc, "report_b");
+        args.push("--fresh".into());
+        bench_run(d, &args)
+    };
+    assert!(fresh.contains("simulate hotel_like: simulated"), "{fresh}");
+    assert_eq!(fresh.matches(": trained (").count(), 4, "{fresh}");
+    let b = report_bytes(&d.join("report_b"));
+    assert_eq!(a.len(), b.len());
+    for ((na, ba), (nb, bb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(ba == bb, "{na} differs between a cached and a fresh run");
+    }
+
+    // A changed scenario: re-simulated, the synthetic runs retrained (beside the old ones,
+    // which are kept), the real runs reused.
+    let sc2 = short_scenario(d, 8);
+    let changed = bench_run(d, &run_args(d, &sc2, "report_c"));
+    assert!(
+        changed.contains("simulate hotel_like: simulated"),
+        "{changed}"
+    );
+    assert_eq!(
+        changed.matches("/hotel_like: trained (").count(),
+        2,
+        "{changed}"
+    );
+    assert_eq!(
+        changed.matches("eth_ucy/hotel: reused (").count(),
+        2,
+        "{changed}"
+    );
+    assert!(
+        d.join("runs/hotel_like/hotel_like/hh_quick/run.json")
+            .is_file()
+    );
+}
+
+#[test]
+fn run_refuses_bad_input_before_writing_anything() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // No paired real scene.
+    let sc = short_scenario(d, 7);
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sc).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("real");
+    let no_real = d.join("no_real.json");
+    std::fs::write(&no_real, v.to_string()).unwrap();
+    let o = bench(
+        d,
+        &run_args(d, &no_real, "r")
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("real: missing"), "{}", stderr(&o));
+    // An unknown real scene names the scenes there are.
+    v["real"] = "paris".into();
+    std::fs::write(&no_real, v.to_string()).unwrap();
+    let o = bench(
+        d,
+        &run_args(d, &no_real, "r")
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // (validation refuses an unknown `real` already; either message names the known scenes)
+    assert!(stderr(&o).contains("hotel"), "{}", stderr(&o));
+    // An output that is somebody's directory is refused before the long run.
+    std::fs::create_dir_all(d.join("mine")).unwrap();
+    std::fs::write(d.join("mine/notes.txt"), "mine").unwrap();
+    let o = bench(
+        d,
+        &run_args(d, &sc, "mine")
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not a report written by bench"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("mine/notes.txt")).unwrap(),
+        "mine"
+    );
+    assert!(
+        !d.join("synthetic").exists(),
+        "nothing simulated on bad input"
+    );
+    assert!(!d.join("runs").exists(), "nothing trained on bad input");
+}
+
+#[test]
+fn report_write_is_atomic_and_cleans_after_a_killed_writer() {
+    use crowdbench::report::ReportError;
+    use crowdbench::report::output::{clean_leftovers, write_dir_atomic, write_file};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rep");
+    write_dir_atomic(&out, |d| write_file(d, "report.json", b"first")).unwrap();
+    // A writer that fails half-way leaves the previous report whole, and no temporary files.
+    let failed = write_dir_atomic(&out, |d| {
+        write_file(d, "report.json", b"second")?;
+        Err(ReportError::Draw {
+            figure: "x".into(),
+            message: "boom".into(),
+        })
+    });
+    assert!(failed.is_err());
+    assert_eq!(std::fs::read(out.join("report.json")).unwrap(), b"first");
+    let names = |p: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(p)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(names(dir.path()), vec!["rep"]);
+    // A writer killed between its two renames (pid 4194304 is above Linux's pid_max, never
+    // alive): the previous report moved aside is put back, its temporary directory removed.
+    std::fs::rename(&out, dir.path().join(".rep.old-4194304")).unwrap();
+    std::fs::create_dir(dir.path().join(".rep.tmp-4194304")).unwrap();
+    clean_leftovers(dir.path(), "rep");
+    assert_eq!(names(dir.path()), vec!["rep"]);
+    assert_eq!(std::fs::read(out.join("report.json")).unwrap(), b"first");
+    // Errors name the target, not the temporary directory.
+    let err = write_dir_atomic(&out, |d| {
+        write_file(d, "report.json", b"a file")?;
+        write_file(&d.join("report.json"), "x", b"below a file")
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("rep/report.json") && !err.contains(".tmp-"),
+        "{err}"
+    );
+}
