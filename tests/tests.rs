@@ -8,5 +8,6 @@ mod model;
 mod model_util;
 mod scenario;
 mod sim;
+mod stats;
 mod train;
 mod util;

@@ -3,6 +3,7 @@
 pub mod eval;
 pub mod obstacles;
 pub mod simulate;
+pub mod stats;
 pub mod table;
 pub mod table_cmd;
 pub mod train;
@@ -34,6 +35,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Check scenario files without running them.
     Validate(validate::ValidateArgs),
+    /// Crowd statistics of a dataset scene, or two side by side with their distances.
+    Stats(stats::StatsArgs),
 }
 
 /// Runs a parsed command line.
@@ -45,6 +48,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Table(a) => table_cmd::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Validate(a) => validate::run(a),
+        Command::Stats(a) => stats::run(a),
     }
 }
 

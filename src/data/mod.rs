@@ -8,6 +8,7 @@ pub mod dataset;
 pub mod ethucy;
 pub mod obstacle_fit;
 pub mod recording;
+pub mod stats;
 pub mod windows;
 
 pub use dataset::{Dataset, DatasetCard, Part};
