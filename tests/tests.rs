@@ -9,5 +9,6 @@ mod model_util;
 mod run;
 mod scenario;
 mod sim;
+mod stats;
 mod train;
 mod util;

@@ -4,6 +4,7 @@ pub mod eval;
 pub mod obstacles;
 pub mod run;
 pub mod simulate;
+pub mod stats;
 pub mod table;
 pub mod train;
 pub mod validate;
@@ -37,6 +38,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Check scenario files without running them.
     Validate(validate::ValidateArgs),
+    /// Crowd statistics of a dataset scene, or two side by side with their distances.
+    Stats(stats::StatsArgs),
 }
 
 /// Runs a parsed command line.
@@ -49,6 +52,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Run(a) => run::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Validate(a) => validate::run(a),
+        Command::Stats(a) => stats::run(a),
     }
 }
 

@@ -9,6 +9,7 @@ pub mod ethucy;
 pub mod obstacle_fit;
 pub mod prediction;
 pub mod recording;
+pub mod stats;
 pub mod window_set;
 pub mod windows;
 
