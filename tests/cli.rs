@@ -269,12 +269,50 @@ fn train_eval_and_the_six_model_table_at_quick() {
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(run.join("best/model.bpk").is_file() && run.join("loss_curve.csv").is_file());
-    let o = bench(&root(), &["eval", "--model", "hho", "--checkpoint", &run_s]);
+    // The checkpoint alone: run.json names the model, the dataset and the scene.
+    let o = bench(&root(), &["eval", "--checkpoint", &run_s]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = stdout(&o);
     assert!(
-        s.contains("hho") && s.contains("hotel") && s.contains("paper protocol"),
+        s.contains("hho (quick)") && s.contains("hotel split, test part (biwi_hotel)"),
         "{s}"
+    );
+    assert!(
+        s.contains("paper ADE m") && s.contains("NLL"),
+        "columns: {s}"
+    );
+    // Another scene of the dataset it was trained on would be scored on its training data.
+    let o = bench(
+        &root(),
+        &["eval", "--checkpoint", &run_s, "--scene", "zara1"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("data it was trained on"),
+        "{}",
+        stderr(&o)
+    );
+    // A --model that is not the checkpoint's is refused.
+    let o = bench(&root(), &["eval", "--checkpoint", &run_s, "--model", "hh"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // Another dataset: the transfer direction of `bench run`.
+    let tiny = dir.path().join("tiny");
+    tiny_dataset(&tiny, &two_walkers());
+    let o = bench(
+        &root(),
+        &[
+            "eval",
+            "--checkpoint",
+            &run_s,
+            "--dataset",
+            &tiny.display().to_string(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("tiny, s split, test part (rec)"),
+        "{}",
+        stdout(&o)
     );
 
     let out = dir.path().join("table");
@@ -325,4 +363,28 @@ fn train_eval_and_the_six_model_table_at_quick() {
         assert!(!trained(&second, m), "{m} trained again:\n{second}");
     }
     assert_eq!(md, std::fs::read_to_string(again.join("table.md")).unwrap());
+}
+
+#[test]
+fn a_dataset_without_windows_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    // 10 frames: shorter than the 20 (8 + 12) one window needs.
+    let mut s = String::new();
+    for t in 0..10 {
+        s += &format!(
+            "{}\t1\t{}\t0.0\n{}\t2\t{}\t3.0\n",
+            t * 10,
+            t as f64 * 0.5,
+            t * 10,
+            t as f64 * 0.4
+        );
+    }
+    tiny_dataset(dir.path(), &s);
+    let o = bench(dir.path(), &["eval", "--dataset", ".", "--model", "cvm"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("warning:") && e.contains("no window") && e.contains("fewer than the 20"),
+        "{e}"
+    );
 }

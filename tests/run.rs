@@ -284,3 +284,45 @@ fn report_write_is_atomic_and_cleans_after_a_killed_writer() {
         "{err}"
     );
 }
+
+/// A scenario a user writes from the JSON Schema (a corridor with a bench and a lamp post,
+/// paired with zara1) goes through `bench run` like the shipped ones.
+#[test]
+fn run_on_a_scenario_written_from_the_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sc = d.join("corridor.json");
+    std::fs::write(
+        &sc,
+        r#"{
+  "name": "my_corridor",
+  "description": "A 16 m x 6 m corridor with a bench and a lamp post in the way, walked both ways.",
+  "seed": 3,
+  "real": "zara1",
+  "bounds": {"min": [0, 0], "max": [16, 6]},
+  "obstacles": [
+    {"kind": "wall", "points": [[0, 0], [16, 0]]},
+    {"kind": "wall", "points": [[0, 6], [16, 6]]},
+    {"kind": "bench", "center": [6, 2], "size_m": [1.6, 0.5], "angle_deg": 0},
+    {"kind": "lamp_post", "center": [11, 4], "radius_m": 0.15}
+  ],
+  "flows": [
+    {"origin": {"rect": [0, 0.5, 1, 5.5]}, "destination": {"rect": [15, 0.5, 16, 5.5]}, "rate_per_min": 20},
+    {"origin": {"rect": [15, 0.5, 16, 5.5]}, "destination": {"rect": [0, 0.5, 1, 5.5]}, "rate_per_min": 20}
+  ],
+  "simulation": {"duration_s": 200}
+}"#,
+    )
+    .unwrap();
+    let mut args = run_args(d, &sc, "report");
+    args.extend(["--models".to_string(), "hho,cvm".to_string()]);
+    let log = bench_run(d, &args);
+    assert!(log.contains("paired with"), "{log}");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report/report.json")).unwrap())
+            .unwrap();
+    assert_eq!(doc["scenario"]["name"], "my_corridor");
+    assert_eq!(doc["test_sets"][1]["scene"], "zara1");
+    // hho trained twice, each tested twice, plus cvm on both.
+    assert_eq!(doc["rows"].as_array().unwrap().len(), 6);
+}

@@ -84,6 +84,13 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         ))
         .into());
     }
+    // Outputs are checked before the (possibly long) evaluation.
+    if let Some(p) = &a.json {
+        crate::report::output::check_file_output(p)?;
+    }
+    if let Some(d) = &a.predictions {
+        crate::report::output::check_file_output(&d.join(".bench-check"))?;
+    }
     let predictor = predictor(&a)?;
     let trained_on = predictor
         .trained_on()

@@ -287,6 +287,19 @@ pub fn score(
     t
 }
 
+/// Whether agent `agent` of a window is obstacle-critical ([`CRITICAL_RULE`]) among
+/// `obstacles`.
+pub fn is_critical(
+    agent: &crate::data::AgentTrack,
+    obstacles: &[crate::geometry::Obstacle],
+    cfg: &MetricConfig,
+) -> bool {
+    let bounds: Vec<[f64; 4]> = obstacles.iter().map(|o| o.bounds()).collect();
+    let obs = cfg.protocol.obs;
+    !path_hits_obstacles(&agent.xy[obs - 1..], obstacles, &bounds, cfg.body_radius_m)
+        && cvm_hits(agent.observed(&cfg.protocol), obstacles, &bounds, cfg)
+}
+
 /// Whether the constant-velocity continuation of `observed` (from its last position) touches an
 /// obstacle: the test behind the obstacle-critical subset.
 fn cvm_hits(

@@ -68,6 +68,43 @@ pub fn check_output(out: &Path, marker: &str) -> Result<(), ReportError> {
     Ok(())
 }
 
+/// Checks, before any work, that a file can be written at `path`: not a directory, and under a
+/// writable directory (the nearest existing ancestor).
+pub fn check_file_output(path: &Path) -> Result<(), ReportError> {
+    if path.is_dir() {
+        return Err(ReportError::Occupied {
+            path: path.to_path_buf(),
+            message: "is a directory; expected a file path".into(),
+        });
+    }
+    let mut base = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    while !base.exists() {
+        base = match base.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+    }
+    if !base.is_dir() {
+        return Err(ReportError::Occupied {
+            path: base.to_path_buf(),
+            message: format!(
+                "is not a directory; expected a directory to write {} under",
+                path.display()
+            ),
+        });
+    }
+    let probe = base.join(format!(".bench-write-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| ReportError::Io {
+        path: path.to_path_buf(),
+        message: format!("cannot be written: {e}"),
+    })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
 /// Whether process `pid` is alive (Linux: `/proc/<pid>`; elsewhere assumed alive).
 pub fn pid_alive(pid: u32) -> bool {
     if cfg!(target_os = "linux") {

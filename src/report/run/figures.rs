@@ -81,18 +81,30 @@ fn mean_gap(a: &[Point], b: &[Point]) -> f64 {
         / n
 }
 
-/// Up to `k` agents (in distinct windows) where the two models' predictions differ most among
-/// those whose ground truth or predictions come within `near_m` of an obstacle; `(window,
-/// agent, gap)`. Falls back to all agents when none is near an obstacle (the bool says so).
+/// Which agents a prediction figure picks from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pool {
+    /// Obstacle-critical agents (the constant-velocity continuation hits an obstacle, the
+    /// ground truth does not).
+    Critical,
+    /// Agents whose ground truth or predictions pass within 1 m of an obstacle.
+    Near,
+    /// Every agent (no agent comes near an obstacle).
+    All,
+}
+
+/// Up to `k` agents (distinct windows and pedestrians) where the two models' predictions differ
+/// most, from
+/// the first pool that has any: the obstacle-critical agents, else those passing within 1 m of
+/// an obstacle, else all; `(window, agent, gap)`.
 pub fn select_windows(
     set: &WindowSet,
     a: &[Vec<Vec<Point>>],
     b: &[Vec<Vec<Point>>],
-    near_m: f64,
     k: usize,
-) -> (Vec<(usize, usize, f64)>, bool) {
-    let mut near = Vec::new();
-    let mut all = Vec::new();
+) -> (Vec<(usize, usize, f64)>, Pool) {
+    let cfg = crate::eval::MetricConfig::default();
+    let mut pools: [Vec<(usize, usize, f64)>; 3] = Default::default();
     for (wi, w) in set.windows.iter().enumerate() {
         let obstacles = &set.recordings[w.recording].obstacles;
         let (Some(pa), Some(pb)) = (a.get(wi), b.get(wi)) else {
@@ -102,21 +114,25 @@ pub fn select_windows(
             let (Some(x), Some(y)) = (pa.get(ai), pb.get(ai)) else {
                 continue;
             };
-            let gap = mean_gap(x, y);
-            let close = agent
+            let c = (wi, ai, mean_gap(x, y));
+            pools[2].push(c);
+            let near = agent
                 .future(&set.protocol)
                 .iter()
                 .chain(x)
                 .chain(y)
-                .any(|p| obstacles.iter().any(|o| o.distance(*p) <= near_m));
-            all.push((wi, ai, gap));
-            if close {
-                near.push((wi, ai, gap));
+                .any(|p| obstacles.iter().any(|o| o.distance(*p) <= 1.0));
+            if near {
+                pools[1].push(c);
+            }
+            if crate::eval::score::is_critical(agent, obstacles, &cfg) {
+                pools[0].push(c);
             }
         }
     }
-    let near_found = !near.is_empty();
-    let mut pool = if near_found { near } else { all };
+    let which = pools.iter().position(|p| !p.is_empty()).unwrap_or(2);
+    let pool_kind = [Pool::Critical, Pool::Near, Pool::All][which];
+    let mut pool = std::mem::take(&mut pools[which]);
     // Largest gap first; ties by position, so the choice is deterministic.
     pool.sort_by(|p, q| q.2.total_cmp(&p.2).then((p.0, p.1).cmp(&(q.0, q.1))));
     let mut out: Vec<(usize, usize, f64)> = Vec::new();
@@ -124,11 +140,17 @@ pub fn select_windows(
         if out.len() == k {
             break;
         }
-        if out.iter().all(|o| o.0 != c.0) {
+        // Distinct windows and distinct pedestrians (consecutive windows of one walker are
+        // nearly the same picture).
+        let who = |x: &(usize, usize, f64)| {
+            let w = &set.windows[x.0];
+            (w.recording, w.agents[x.1].ped)
+        };
+        if out.iter().all(|o| o.0 != c.0 && who(o) != who(&c)) {
             out.push(c);
         }
     }
-    (out, near_found)
+    (out, pool_kind)
 }
 
 fn windows_figure(
@@ -144,7 +166,7 @@ fn windows_figure(
     ) else {
         return Ok(None);
     };
-    let (chosen, near) = select_windows(set, hh, hho, 1.0, 3);
+    let (chosen, pool) = select_windows(set, hh, hho, 3);
     if chosen.is_empty() {
         return Ok(None);
     }
@@ -191,7 +213,11 @@ fn windows_figure(
     let title = format!(
         "{}: where H-H and H-H-O differ most{} (trained and tested on {})",
         set.scene,
-        if near { " near an obstacle" } else { "" },
+        match pool {
+            Pool::Critical => " on obstacle-critical agents",
+            Pool::Near => " near an obstacle",
+            Pool::All => "",
+        },
         side.name()
     );
     let plot = PredictionPanels {
@@ -206,10 +232,12 @@ fn windows_figure(
         caption: format!(
             "The {} test windows where the deterministic H-H and H-H-O predictions are furthest apart (mean distance over the 12 steps){}; 8 m squares around the last observed position. {}",
             chosen.len(),
-            if near {
-                ", among agents whose ground truth or predictions pass within 1 m of an obstacle"
-            } else {
-                " (no agent passes within 1 m of an obstacle, so among all agents)"
+            match pool {
+                Pool::Critical =>
+                    ", among the obstacle-critical agents (constant velocity would hit an obstacle, the walker did not)",
+                Pool::Near =>
+                    ", among agents whose ground truth or predictions pass within 1 m of an obstacle (no obstacle-critical agent in this test set)",
+                Pool::All => " (no agent comes within 1 m of an obstacle, so among all agents)",
             },
             if report.is_quick() {
                 "Preset quick: smoke-test models."

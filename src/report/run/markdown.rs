@@ -217,6 +217,59 @@ fn runs_table(r: &RunReport) -> String {
     s
 }
 
+/// A few sentences read off the tables: the best model on each test set, the sim-to-real gap
+/// of each learned model, the crowd statistic furthest from the real one.
+fn summary(r: &RunReport) -> String {
+    let mut s = String::new();
+    for side in Side::BOTH {
+        let best = rows_on(r, side)
+            .into_iter()
+            .filter_map(|(t, row)| row.ade_m.map(|a| (a, t, row)))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((ade, t, row)) = best {
+            s += &format!(
+                "- Lowest deterministic ADE on the {} test set: **{}**{} with {ade:.2} m (FDE {}).\n",
+                side_title(side),
+                row.model_label(),
+                t.map(|t| format!(" trained on {}", side_title(t)))
+                    .unwrap_or_default(),
+                fmt_opt(row.fde_m, 2)
+            );
+        }
+    }
+    for t in r.transfer.iter().filter(|t| t.learned) {
+        if let (Some(gap), Some(real)) = (t.delta_train_ade_m[1], t.cells[1][1].ade_m) {
+            s += &format!(
+                "- {} trained on the synthetic crowd scores {} m ADE on the real test set, against {real:.2} m trained on real data ({}).\n",
+                t.model,
+                fmt_opt(t.cells[0][1].ade_m, 2),
+                if gap <= 0.0 {
+                    format!("{:.2} m better", -gap)
+                } else {
+                    format!("{gap:.2} m worse")
+                }
+            );
+        }
+    }
+    if let Some(far) = r.crowd_stats["distances"].as_array().and_then(|d| {
+        d.iter()
+            .filter(|x| x["w1_over_sigma"].is_number())
+            .max_by(|a, b| {
+                a["w1_over_sigma"]
+                    .as_f64()
+                    .unwrap_or(0.0)
+                    .total_cmp(&b["w1_over_sigma"].as_f64().unwrap_or(0.0))
+            })
+    }) {
+        s += &format!(
+            "- The crowd statistic furthest from the real one: `{}` (W1 = {} real standard deviations).\n",
+            far["name"].as_str().unwrap_or(""),
+            fmt_opt(far["w1_over_sigma"].as_f64(), 2)
+        );
+    }
+    s
+}
+
 /// The whole document.
 pub fn markdown(r: &RunReport) -> String {
     let mut s = format!("# crowdbench report: {}\n\n", r.title);
@@ -232,6 +285,7 @@ pub fn markdown(r: &RunReport) -> String {
         r.scenario.real_scene,
         r.scenario.description
     );
+    s += &format!("\n## Summary\n\n{}", summary(r));
     s += "\n## Test sets\n\n| side | what | windows | agents |\n|---|---|---|---|\n";
     for t in &r.test_sets {
         s += &format!(
