@@ -10,5 +10,6 @@ mod run;
 mod scenario;
 mod sim;
 mod stats;
+mod stress;
 mod train;
 mod util;

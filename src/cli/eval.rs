@@ -122,7 +122,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     for scene in &scenes {
         let set = WindowSet::load(&ds, scene, a.split, &cfg.protocol)?;
         let set = if predictor.preset().is_some() {
-            set.subsample(settings.max_windows)
+            set.subsample(settings.max_windows, settings.max_pairs)
         } else {
             set
         };

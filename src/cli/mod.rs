@@ -5,6 +5,7 @@ pub mod obstacles;
 pub mod run;
 pub mod simulate;
 pub mod stats;
+pub mod stress;
 pub mod table;
 pub mod train;
 pub mod validate;
@@ -34,6 +35,8 @@ pub enum Command {
     /// A scenario all the way to a report: simulate, train on synthetic and real, evaluate both
     /// ways, compare the crowds, write reports/<name>/.
     Run(run::RunArgs),
+    /// Obstacle-awareness stress test: every model on every level of a scenario family.
+    Stress(stress::StressArgs),
     /// Simulate a scenario and write its synthetic dataset.
     Simulate(simulate::SimulateArgs),
     /// Check scenario files without running them.
@@ -50,6 +53,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Train(a) => train::run(a),
         Command::Table(a) => table::run(a),
         Command::Run(a) => run::run(a),
+        Command::Stress(a) => stress::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Validate(a) => validate::run(a),
         Command::Stats(a) => stats::run(a),

@@ -49,15 +49,29 @@ impl WindowSet {
         })
     }
 
-    /// Keeps at most `max` windows, evenly spaced over the set (window `i·n/max` for
-    /// `i < max`); `None` keeps all. Deterministic.
-    pub fn subsample(mut self, max: Option<usize>) -> WindowSet {
-        if let Some(k) = max {
-            let n = self.windows.len();
-            if k < n {
-                let keep: Vec<Window> = (0..k).map(|i| self.windows[i * n / k].clone()).collect();
-                self.windows = keep;
-            }
+    /// Keeps at most `max` windows, evenly spaced over the set (window `i·n/k` for `i < k`),
+    /// and fewer when the windows are crowded: `k` is also at most `max_pairs` divided by the
+    /// mean number of agent pairs (`agents²`) per window, so that a dense crowd costs about what
+    /// a sparse one does (at least one window is kept). `None` keeps all. Deterministic.
+    pub fn subsample(mut self, max: Option<usize>, max_pairs: Option<usize>) -> WindowSet {
+        let n = self.windows.len();
+        if n == 0 {
+            return self;
+        }
+        let mean_pairs = self
+            .windows
+            .iter()
+            .map(|w| w.agents.len().pow(2))
+            .sum::<usize>() as f64
+            / n as f64;
+        let by_pairs = max_pairs.map(|p| ((p as f64 / mean_pairs.max(1.0)) as usize).max(1));
+        let k = match (max, by_pairs) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        };
+        if let Some(k) = k.filter(|&k| k < n) {
+            let keep: Vec<Window> = (0..k).map(|i| self.windows[i * n / k].clone()).collect();
+            self.windows = keep;
         }
         self
     }

@@ -323,6 +323,17 @@ impl Obstacle {
         b
     }
 
+    /// The ground area the obstacle covers, m²: a disc's πr², a rectangle's length × depth, a
+    /// polygon's area; 0 for walls (lines without thickness).
+    pub fn area_m2(&self) -> f64 {
+        match &self.geometry {
+            Geometry::Disc { radius_m, .. } => std::f64::consts::PI * radius_m * radius_m,
+            Geometry::Rect { half_extents, .. } => 4.0 * half_extents[0] * half_extents[1],
+            Geometry::Walls { .. } => 0.0,
+            Geometry::Polygon { points } => 0.5 * signed_area2(points).abs(),
+        }
+    }
+
     /// The corners of a rectangle, the vertices of a polygon; empty for discs and walls.
     pub fn outline(&self) -> Vec<Point> {
         match &self.geometry {

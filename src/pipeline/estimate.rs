@@ -66,7 +66,7 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
     let protocol = crate::data::Protocol::default();
     for scene in &req.scenes {
         let set = WindowSet::load(&req.dataset, scene, Part::Test, &protocol)?
-            .subsample(req.settings.max_windows);
+            .subsample(req.settings.max_windows, req.settings.max_pairs);
         for &m in &req.models {
             total += eval_s(&set, req.settings.samples, m.is_learned());
             if m.is_learned() {

@@ -15,15 +15,30 @@ use sha2::{Digest, Sha256};
 
 use super::progress::Progress;
 use super::{During, PipelineError};
-use crate::data::{Dataset, Part};
+use crate::data::{Dataset, Part, Recording};
 use crate::model::ModelName;
 use crate::train::checkpoint::{data_digest, read_json, resolve};
 use crate::train::{Preset, RunInfo, TrainConfig, TrainOptions, TrainState, train};
 
-/// What to train: a model at a preset on one scene's leave-one-out split.
+/// The data a run trains on.
+#[derive(Debug, Clone)]
+pub enum TrainData {
+    /// A scene's leave-one-out split of a dataset (its train and val parts, loaded when planned).
+    Split(Dataset),
+    /// Recordings gathered by the caller under a name of its own (a stress family: the train and
+    /// val parts of every level together).
+    Recordings {
+        name: String,
+        train: Vec<Recording>,
+        val: Vec<Recording>,
+    },
+}
+
+/// What to train: a model at a preset on one scene's leave-one-out split (or on gathered
+/// recordings).
 #[derive(Debug, Clone)]
 pub struct TrainJob {
-    pub dataset: Dataset,
+    pub data: TrainData,
     pub scene: String,
     pub model: ModelName,
     pub preset: Preset,
@@ -119,14 +134,34 @@ fn finished_state(dir: &Path) -> Option<TrainState> {
 }
 
 impl TrainJob {
+    /// The name runs are filed under (`runs/<dataset>/<scene>/…`, `run.json`'s `dataset`).
+    pub fn dataset_name(&self) -> &str {
+        match &self.data {
+            TrainData::Split(ds) => &ds.card.name,
+            TrainData::Recordings { name, .. } => name,
+        }
+    }
+
     /// `model on dataset/scene`, for messages.
     pub fn label(&self) -> String {
         format!(
             "{} on {}/{}",
             self.model.name(),
-            self.dataset.card.name,
+            self.dataset_name(),
             self.scene
         )
+    }
+
+    /// The train and val recordings.
+    fn recordings(&self) -> Result<(Vec<Recording>, Vec<Recording>), PipelineError> {
+        let what = || format!("training {}", self.label());
+        match &self.data {
+            TrainData::Split(ds) => Ok((
+                ds.load(&self.scene, Part::Train).during(what)?,
+                ds.load(&self.scene, Part::Val).during(what)?,
+            )),
+            TrainData::Recordings { train, val, .. } => Ok((train.clone(), val.clone())),
+        }
     }
 
     /// The preset's config for this model.
@@ -137,14 +172,12 @@ impl TrainJob {
     /// Finds where the run lives and whether it is finished (loads the training data, whose
     /// digest is part of the run's identity). Nothing is written.
     pub fn plan(&self) -> Result<Plan, PipelineError> {
-        let what = || format!("training {}", self.label());
         let cfg = self.config()?;
-        let train_recs = self.dataset.load(&self.scene, Part::Train).during(what)?;
-        let val_recs = self.dataset.load(&self.scene, Part::Val).during(what)?;
+        let (train_recs, val_recs) = self.recordings()?;
         let digest = data_digest(&train_recs, &val_recs);
         let canonical = run_dir(
             &self.runs,
-            &self.dataset.card.name,
+            self.dataset_name(),
             &self.scene,
             self.model,
             self.preset,
@@ -202,7 +235,7 @@ impl TrainJob {
             stop_after_epochs: None,
             progress: progress.has_bars(),
             bars: progress.multi().cloned(),
-            dataset: self.dataset.card.name.clone(),
+            dataset: self.dataset_name().to_string(),
             scene: self.scene.clone(),
         };
         let t0 = Instant::now();
@@ -228,8 +261,8 @@ impl TrainJob {
 pub struct Plan {
     pub dir: PathBuf,
     pub cfg: TrainConfig,
-    pub train_recs: Vec<crate::data::Recording>,
-    pub val_recs: Vec<crate::data::Recording>,
+    pub train_recs: Vec<Recording>,
+    pub val_recs: Vec<Recording>,
     /// `Some` when a finished run of this config and data is there (and not `fresh`).
     pub finished: Option<TrainState>,
 }

@@ -20,6 +20,7 @@ pub mod predictor;
 pub mod progress;
 pub mod run;
 pub mod simulate;
+pub mod stress;
 pub mod table;
 
 use std::path::PathBuf;

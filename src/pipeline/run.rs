@@ -14,10 +14,11 @@ use std::time::Instant;
 use serde_json::json;
 
 use super::cache::EvalCache;
-use super::job::{Plan, RunStatus, TrainJob, TrainedRun, summary_line};
+use super::evaluate::evaluate_grid;
+use super::job::{Plan, RunStatus, TrainData, TrainJob, TrainedRun, summary_line};
 use super::progress::Progress;
 use super::simulate::{SimStatus, default_dir, ensure_dataset};
-use super::{During, EvalSettings, Evaluation, PipelineError, Predictor, estimate, evaluate};
+use super::{EvalSettings, Evaluation, PipelineError, Predictor, estimate};
 use crate::data::{Dataset, Part, Protocol, Recording, WindowSet};
 use crate::eval::MetricConfig;
 use crate::model::ModelName;
@@ -189,9 +190,10 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
 
     let cfg = MetricConfig::default();
     let sets = [
-        WindowSet::load(&syn, &sc.name, Part::Test, &cfg.protocol)?.subsample(settings.max_windows),
+        WindowSet::load(&syn, &sc.name, Part::Test, &cfg.protocol)?
+            .subsample(settings.max_windows, settings.max_pairs),
         WindowSet::load(&c.real, &c.real_scene, Part::Test, &cfg.protocol)?
-            .subsample(settings.max_windows),
+            .subsample(settings.max_windows, settings.max_pairs),
     ];
     let mut warnings: Vec<String> = sets.iter().filter_map(WindowSet::empty_reason).collect();
     for w in &warnings {
@@ -219,7 +221,7 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
                 m,
                 side,
                 TrainJob {
-                    dataset,
+                    data: TrainData::Split(dataset),
                     scene,
                     model: m,
                     preset: req.preset,
@@ -509,7 +511,8 @@ fn estimate_line(
 }
 
 /// Every (predictor, test set) evaluation, from the cache when it has it. Returns
-/// `(predictor index · 2 + set index, evaluation, cached)` in that order.
+/// `(predictor index · 2 + set index, evaluation, cached)` in that order; the first failure
+/// fails the run.
 fn evaluate_all(
     predictors: &[(Option<Side>, Predictor)],
     sets: &[WindowSet; 2],
@@ -519,72 +522,33 @@ fn evaluate_all(
     workers: usize,
     progress: &Progress,
 ) -> Result<Vec<(usize, Evaluation, bool)>, PipelineError> {
-    let cache = EvalCache::new(&req.runs);
-    let n = predictors.len() * 2;
-    let keys: Vec<String> = (0..n)
-        .map(|i| EvalCache::key(&predictors[i / 2].1.digest(), &sets[i % 2], cfg, settings))
-        .collect();
-    let cached: Vec<Option<Evaluation>> = keys
+    let labelled: Vec<(String, Predictor)> = predictors
         .iter()
-        .map(|k| if req.fresh { None } else { cache.get(k) })
+        .map(|(side, p)| {
+            let label = format!(
+                "{}{}",
+                p.model().name(),
+                side.map(|s| format!(" (trained on {})", s.name()))
+                    .unwrap_or_default()
+            );
+            (label, p.clone())
+        })
         .collect();
-    let todo: Vec<usize> = (0..n).filter(|&i| cached[i].is_none()).collect();
-    progress.line(format!(
-        "[4/6] evaluate {n} (model, test set) pairs: {} cached, {} to compute ({})",
-        n - todo.len(),
-        todo.len(),
-        settings.describe()
-    ));
-    let bar = progress.bar(todo.len() as u64, "evaluating", "pairs");
-    let threads = if workers > 1 { 1 } else { 0 };
-    let slots = crate::parallel::run_queue(
-        n,
-        &todo,
-        vec![(); workers.min(todo.len().max(1))],
-        |_, i| {
-            let (trained_on, p) = &predictors[i / 2];
-            let set = &sets[i % 2];
-            let what = || {
-                format!(
-                    "evaluating {}{} on {}",
-                    p.model().name(),
-                    trained_on
-                        .map(|s| format!(" (trained on {})", s.name()))
-                        .unwrap_or_default(),
-                    set.describe()
-                )
-            };
-            let e = evaluate(p, set, cfg, settings, threads).during(what)?;
-            cache.put(&keys[i], &p.digest(), set, &e)?;
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
-            progress.line(format!(
-                "  {}: ADE/FDE {} ({:.1} s)",
-                what().trim_start_matches("evaluating "),
-                crate::report::pair(e.row.ade_m, e.row.fde_m),
-                e.eval_s
-            ));
-            Ok::<_, PipelineError>(e)
-        },
+    let cells = evaluate_grid(
+        &labelled,
+        sets,
+        cfg,
+        settings,
+        &EvalCache::new(&req.runs),
+        req.fresh,
+        workers,
+        progress,
+        "[4/6]",
     );
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    let mut out = Vec::with_capacity(n);
-    let mut slots = slots.into_iter();
-    for (i, hit) in cached.into_iter().enumerate() {
-        let slot = slots.next().flatten();
-        match (hit, slot) {
-            (Some(e), _) => out.push((i, e, true)),
-            (None, Some(Ok(e))) => out.push((i, e, false)),
-            (None, Some(Err(e))) => return Err(e),
-            (None, None) => {
-                return Err(PipelineError::Usage(format!("evaluation {i} did not run")));
-            }
-        }
-    }
-    Ok(out)
+    cells
+        .into_iter()
+        .map(|c| Ok((c.predictor * 2 + c.set, c.result?, c.cached)))
+        .collect()
 }
 
 fn run_entry(r: &SideRun, p: &Predictor) -> RunEntry {
@@ -595,7 +559,7 @@ fn run_entry(r: &SideRun, p: &Predictor) -> RunEntry {
     RunEntry {
         model: r.model.name().into(),
         trained_on: r.side,
-        dataset: r.job.dataset.card.name.clone(),
+        dataset: r.job.dataset_name().to_string(),
         scene: r.job.scene.clone(),
         dir: r.run.dir.display().to_string(),
         config: r.run.info.config.clone(),

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::job::{TrainJob, summary_line};
+use super::job::{TrainData, TrainJob, summary_line};
 use super::progress::Progress;
 use super::{EvalSettings, PipelineError, Predictor, evaluate};
 use crate::data::{Dataset, Part, WindowSet};
@@ -50,7 +50,7 @@ fn run_job(
 ) -> Result<(ScoreRow, JobTiming), PipelineError> {
     let (predictor, run) = if model.is_learned() {
         let job = TrainJob {
-            dataset: req.dataset.clone(),
+            data: TrainData::Split(req.dataset.clone()),
             scene: set.scene.clone(),
             model,
             preset: req.preset,
@@ -95,7 +95,7 @@ pub fn table(req: &TableRequest, progress: &Progress) -> Result<TableReport, Pip
     let mut sets: BTreeMap<&str, WindowSet> = BTreeMap::new();
     for scene in &req.scenes {
         let set = WindowSet::load(&req.dataset, scene, Part::Test, &cfg.protocol)?
-            .subsample(req.settings.max_windows);
+            .subsample(req.settings.max_windows, req.settings.max_pairs);
         if let Some(why) = set.empty_reason() {
             progress.line(format!("warning: {why}"));
         }

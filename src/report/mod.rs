@@ -10,6 +10,7 @@ pub mod figures;
 pub mod output;
 pub mod rules;
 pub mod run;
+pub mod stress;
 pub mod table;
 pub mod text;
 

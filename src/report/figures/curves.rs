@@ -15,14 +15,17 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
 }
 
-/// One panel: an axis label with its unit and the curves.
+/// One panel: axis labels with their units and the curves.
 #[derive(Debug, Clone)]
 pub struct CurvePanel {
+    pub x_label: String,
+    /// Ticks at whole numbers only (epochs).
+    pub integer_x: bool,
     pub y_label: String,
     pub curves: Vec<Curve>,
 }
 
-/// Panels side by side, x = epoch.
+/// Panels side by side.
 pub struct Curves {
     pub title: String,
     pub panels: Vec<CurvePanel>,
@@ -58,35 +61,48 @@ impl Plot for Curves {
         let areas = body.split_evenly((1, self.panels.len().max(1)));
         for (panel, area) in self.panels.iter().zip(&areas) {
             let pts = panel.curves.iter().flat_map(|c| c.points.iter());
-            let (mut x1, mut y0, mut y1) = (1.0f64, f64::INFINITY, f64::NEG_INFINITY);
+            let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+            let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
             for &(x, y) in pts {
+                x0 = x0.min(x);
                 x1 = x1.max(x);
                 y0 = y0.min(y);
                 y1 = y1.max(y);
+            }
+            if !(x0.is_finite() && x1.is_finite()) {
+                (x0, x1) = (0.0, 1.0);
             }
             if !(y0.is_finite() && y1.is_finite()) {
                 (y0, y1) = (0.0, 1.0);
             }
             let pad = ((y1 - y0) * 0.08).max(1e-3);
+            let xr = if panel.integer_x {
+                (x0.min(1.0) - 0.5)..(x1 + 0.5)
+            } else {
+                let xp = ((x1 - x0) * 0.05).max(1e-3);
+                (x0 - xp)..(x1 + xp)
+            };
             let mut chart = ChartBuilder::on(area)
                 .margin(12)
                 .x_label_area_size(40)
                 .y_label_area_size(60)
-                .build_cartesian_2d(0.5..x1 + 0.5, y0 - pad..y1 + pad)?;
-            chart
-                .configure_mesh()
-                .x_desc("epoch")
+                .build_cartesian_2d(xr, y0 - pad..y1 + pad)?;
+            let integer = panel.integer_x;
+            let ticks = (x1 - x0.min(1.0)) as usize + 2;
+            let mut mesh = chart.configure_mesh();
+            mesh.x_desc(panel.x_label.as_str())
                 .y_desc(panel.y_label.as_str())
-                .x_labels(x1 as usize + 1)
-                .x_label_formatter(&|x| {
+                .label_style(font(12));
+            if integer {
+                mesh.x_labels(ticks).x_label_formatter(&|x| {
                     if (x - x.round()).abs() < 1e-6 {
                         format!("{}", x.round() as i64)
                     } else {
                         String::new()
                     }
-                })
-                .label_style(font(12))
-                .draw()?;
+                });
+            }
+            mesh.draw()?;
             for Curve {
                 color,
                 dashed: is_dashed,

@@ -218,6 +218,15 @@ impl Plot for SceneTracks<'_> {
             ))?;
             legend_area.draw(&Text::new(k.name(), (30, y - 7), font(12)))?;
         }
+        if self.obstacles.iter().any(|o| o.door.is_some()) {
+            y += 28;
+            legend_area.draw(&Circle::new(
+                (15, y),
+                6,
+                RGBColor(255, 111, 0).stroke_width(2),
+            ))?;
+            legend_area.draw(&Text::new("door (gap)", (30, y - 7), font(12)))?;
+        }
         Ok(())
     }
 }

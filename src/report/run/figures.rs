@@ -380,10 +380,14 @@ fn training_figure(dir: &Path, report: &RunReport) -> Result<Option<FigureFile>,
         ),
         panels: vec![
             CurvePanel {
+                x_label: "epoch".into(),
+                integer_x: true,
                 y_label: "training NLL (nats per agent and step)".into(),
                 curves: curves(false),
             },
             CurvePanel {
+                x_label: "epoch".into(),
+                integer_x: true,
                 y_label: "validation ADE (m, deterministic rollout)".into(),
                 curves: curves(true),
             },
