@@ -1,5 +1,6 @@
 //! The subcommands of `bench`, one file each. `anyhow` lives only here.
 
+pub mod ci;
 pub mod eval;
 pub mod obstacles;
 pub mod run;
@@ -37,6 +38,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Obstacle-awareness stress test: every model on every level of a scenario family.
     Stress(stress::StressArgs),
+    /// CI: every shipped scenario and stress family at `quick`, the summary, the gates.
+    Ci(ci::CiArgs),
     /// Simulate a scenario and write its synthetic dataset.
     Simulate(simulate::SimulateArgs),
     /// Check scenario files without running them.
@@ -54,6 +57,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Table(a) => table::run(a),
         Command::Run(a) => run::run(a),
         Command::Stress(a) => stress::run(a),
+        Command::Ci(a) => ci::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Validate(a) => validate::run(a),
         Command::Stats(a) => stats::run(a),

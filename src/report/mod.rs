@@ -6,6 +6,7 @@
 //! every table, [`figures`] the plotters figures, [`output`] writes a report directory
 //! atomically.
 
+pub mod ci;
 pub mod figures;
 pub mod output;
 pub mod rules;
