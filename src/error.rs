@@ -34,11 +34,28 @@ impl Problem {
 
 impl fmt::Display for Problem {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}: found {}, expected {}",
-            self.at, self.value, self.expected
-        )
+        if self.value == MISSING {
+            write!(f, "{}: missing, expected {}", self.at, self.expected)
+        } else {
+            write!(
+                f,
+                "{}: found {}, expected {}",
+                self.at, self.value, self.expected
+            )
+        }
+    }
+}
+
+/// The `value` of a [`Problem`] about a field that is not there.
+pub const MISSING: &str = "missing";
+
+/// serde_json's message without its own " at line L column C" (the callers print the position
+/// once, in front).
+pub fn json_message(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    match text.rfind(" at line ") {
+        Some(i) if text[i..].contains(" column ") => text[..i].to_string(),
+        _ => text,
     }
 }
 

@@ -9,6 +9,14 @@ fn main() -> ExitCode {
     match crowdbench::cli::run(cli) {
         Ok(code) => code,
         Err(err) => {
+            // A reader that closed the pipe (`bench eval | head`) wants no more output.
+            let closed_pipe = err.chain().any(|c| {
+                c.downcast_ref::<crowdbench::cli::StdoutError>()
+                    .is_some_and(crowdbench::cli::StdoutError::is_closed_pipe)
+            });
+            if closed_pipe {
+                return ExitCode::SUCCESS;
+            }
             eprintln!("error: {err}");
             for cause in err.chain().skip(1) {
                 eprintln!("  caused by: {cause}");

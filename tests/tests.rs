@@ -2,9 +2,11 @@
 
 mod ci;
 mod cli;
+mod cmd;
 mod data;
 mod eval;
 mod geometry;
+mod hardening;
 mod model;
 mod model_util;
 mod run;

@@ -1,6 +1,7 @@
 //! `bench eval`: score a baseline or a checkpoint on the test part (or `--split`) of a dataset's
 //! scenes, and print the table with the rules beside it.
 
+use super::{out, outln};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -129,9 +130,9 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         predictor.check_unseen(&set)?;
         sets.push(set);
     }
-    println!("{}", header(&predictor, &ds, a.split, &settings));
+    outln!("{}", header(&predictor, &ds, a.split, &settings));
     for set in &sets {
-        println!("  {}: {}", set.scene, set.describe());
+        outln!("  {}: {}", set.scene, set.describe());
     }
     let mut rows: Vec<ScoreRow> = Vec::new();
     let mut ndjson: Vec<(PathBuf, String)> = Vec::new();
@@ -183,10 +184,10 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         let avg = average_row(&refs);
         rows.push(avg);
     }
-    print!("{}", crate::report::text::format_rows(&rows));
-    println!("{}", rules_text(&cfg, ds.card.format.dt_s));
+    out!("{}", crate::report::text::format_rows(&rows));
+    outln!("{}", rules_text(&cfg, ds.card.format.dt_s));
     if predictor.preset() == Some(Preset::Quick) {
-        println!(
+        outln!(
             "note: a `quick` checkpoint is a smoke test (tiny model, seconds of training), evaluated with {}; its numbers are not results",
             settings.describe()
         );

@@ -11,6 +11,7 @@ pub mod table;
 pub mod train;
 pub mod validate;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -73,7 +74,8 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
             || c.is::<crate::error::InvalidFile>()
             || c.is::<crate::scenario::ScenarioError>()
             || c.is::<UsageError>()
-            || c.is::<crate::model::ModelError>()
+            || c.downcast_ref::<crate::model::ModelError>()
+                .is_some_and(crate::model::ModelError::is_bad_input)
             || c.downcast_ref::<crate::pipeline::PipelineError>()
                 .is_some_and(crate::pipeline::PipelineError::is_bad_input)
             || c.downcast_ref::<crate::report::ReportError>()
@@ -83,6 +85,42 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
     });
     if bad_input { 2 } else { 1 }
 }
+
+/// Standard output could not be written: a closed pipe (`bench eval | head`: the program stops
+/// quietly with exit code 0, as ripgrep does) or a full disk (`> /dev/full`: an error, exit 1).
+#[derive(Debug, thiserror::Error)]
+#[error("writing to standard output: {0}")]
+pub struct StdoutError(pub std::io::Error);
+
+impl StdoutError {
+    pub fn is_closed_pipe(&self) -> bool {
+        self.0.kind() == std::io::ErrorKind::BrokenPipe
+    }
+}
+
+/// Writes `text` to standard output (flushed), turning a failure into a [`StdoutError`].
+pub fn write_stdout(text: &str) -> Result<(), StdoutError> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .map_err(StdoutError)
+}
+
+/// `println!` that returns a [`StdoutError`] instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {
+        $crate::cli::write_stdout(&(format!($($t)*) + "\n"))?
+    };
+}
+pub(crate) use outln;
+
+/// `print!` that returns a [`StdoutError`] instead of panicking.
+macro_rules! out {
+    ($($t:tt)*) => {
+        $crate::cli::write_stdout(&format!($($t)*))?
+    };
+}
+pub(crate) use out;
 
 /// A command-line value that parses but makes no sense (exit code 2).
 #[derive(Debug, thiserror::Error)]

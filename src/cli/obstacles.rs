@@ -2,6 +2,7 @@
 //! check behind the figures in the dataset card), and a picture of every scene's tracks over its
 //! obstacles to check the curation by eye.
 
+use super::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -42,9 +43,14 @@ pub fn run(a: ObstaclesArgs) -> anyhow::Result<ExitCode> {
         .figures
         .clone()
         .unwrap_or_else(|| PathBuf::from("reports").join(format!("obstacles_{}", ds.card.name)));
-    println!(
+    outln!(
         "{:<8} {:>9} {:>8} {:>9} {:>8} {:>10}  inside by obstacle",
-        "scene", "positions", "inside", "inside %", "steps", "crossing %"
+        "scene",
+        "positions",
+        "inside",
+        "inside %",
+        "steps",
+        "crossing %"
     );
     let card_path = ds.root.join("dataset.json");
     let mut card: serde_json::Value = serde_json::from_str(
@@ -68,7 +74,7 @@ pub fn run(a: ObstaclesArgs) -> anyhow::Result<ExitCode> {
             .iter()
             .map(|(label, n)| format!("{label} {n}"))
             .collect();
-        println!(
+        outln!(
             "{:<8} {:>9} {:>8} {:>9.3} {:>8} {:>10.3}  {}",
             scene,
             fit.positions,

@@ -23,7 +23,7 @@ pub fn run(a: SimulateArgs) -> anyhow::Result<ExitCode> {
     let out_dir = a.out.clone().unwrap_or_else(|| default_dir(&sc));
     if !crate::sim::dataset::replaceable(&out_dir) {
         return Err(super::UsageError(format!(
-            "--out {}: exists and is neither empty nor a dataset (no dataset.json); expected a new directory or an earlier dataset to replace",
+            "--out {}: is not a directory `bench simulate` may replace (it exists and is neither empty nor a synthetic dataset whose dataset.json names bench simulate as its generator, or it has no name); expected a new directory or an earlier synthetic dataset",
             out_dir.display()
         ))
         .into());

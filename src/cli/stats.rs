@@ -6,6 +6,7 @@
 //! otherwise the scene's test part, which is the full recording of that camera); the first lines
 //! of the output name them.
 
+use super::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -143,19 +144,19 @@ pub fn run(a: StatsArgs) -> anyhow::Result<ExitCode> {
     let ia = load(&a.dataset, a.scene.as_deref(), a.part)
         .with_context(|| format!("loading --dataset {}", a.dataset))?;
     let sa = crowd_stats(&ia.recordings);
-    println!("{}", describe("A", &ia));
+    outln!("{}", describe("A", &ia));
     let doc = match &a.against {
         None => {
-            println!("\n{}", one_table(&sa));
+            outln!("\n{}", one_table(&sa));
             json!({"crowdbench_version": crate::VERSION, "a": side_json(&ia, &sa)})
         }
         Some(b) => {
             let ib = load(b, a.against_scene.as_deref(), a.against_part)
                 .with_context(|| format!("loading --against {b}"))?;
             let sb = crowd_stats(&ib.recordings);
-            println!("{}", describe("B", &ib));
+            outln!("{}", describe("B", &ib));
             let d = compare(&sa, &sb);
-            println!(
+            outln!(
                 "\nW1: exact Wasserstein-1 distance between the two sample distributions; W1/σ(A): divided by A's standard deviation.\n\n{}",
                 pair_table(&d)
             );

@@ -2,6 +2,7 @@
 //! one run per model and scene), evaluates every model on every scene's test part under the
 //! three protocols, and writes Markdown and JSON.
 
+use super::{out, outln};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -97,12 +98,12 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
     progress.line(estimate::table_line(&req)?);
     let report = table(&req, &progress)?;
     if a.preset == Preset::Quick {
-        println!(
+        outln!(
             "preset quick: a smoke test (tiny models, {}), not a result",
             settings.describe()
         );
     }
-    print!("{}", crate::report::text::format_rows(&report.rows));
+    out!("{}", crate::report::text::format_rows(&report.rows));
     let md = report.markdown();
     write_dir_atomic(&out, |dir| {
         let jp = dir.join("table.json");

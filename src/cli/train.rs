@@ -53,10 +53,21 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
     ds.scene(&a.scene)?;
     let mut cfg = TrainConfig::preset(a.preset, a.model)?;
     if let Some(e) = a.epochs {
+        if e == 0 {
+            return Err(
+                super::UsageError("--epochs: found 0, expected at least 1 epoch".into()).into(),
+            );
+        }
         cfg.epochs = e;
     }
     if let Some(b) = a.batch_size {
-        cfg.batch_size = b.max(1);
+        if b == 0 {
+            return Err(super::UsageError(
+                "--batch-size: found 0, expected at least 1 window per batch".into(),
+            )
+            .into());
+        }
+        cfg.batch_size = b;
     }
     if let Some(w) = a.train_windows {
         cfg.train_windows_per_epoch = (w > 0).then_some(w);

@@ -1,5 +1,6 @@
 //! `bench validate FILE...`: check scenario files without running them.
 
+use super::outln;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -20,14 +21,14 @@ pub fn run(a: ValidateArgs) -> anyhow::Result<ExitCode> {
     for f in &a.files {
         // `scenarios/*.json` also matches the committed JSON Schema of the format.
         if f.to_string_lossy().ends_with(".schema.json") {
-            println!(
+            outln!(
                 "{}: skipped (the JSON Schema of the format, not a scenario)",
                 f.display()
             );
             continue;
         }
         match load_scenario(f) {
-            Ok(sc) => println!(
+            Ok(sc) => outln!(
                 "{}: ok ({}, {} obstacles, {} flows)",
                 f.display(),
                 sc.name,

@@ -113,24 +113,21 @@ pub fn recording_of(stem: &str) -> &str {
 
 impl Dataset {
     /// Opens `name_or_path`: a directory holding a `dataset.json`; else, for a bare name,
-    /// `datasets/<name>` or `datasets/synthetic/<name>` (where `bench simulate` writes) under the
-    /// current directory, else `datasets/<name>` under this crate's source tree (so
-    /// `--dataset eth_ucy` works from anywhere with a checkout).
+    /// `<root>/<name>` or `<root>/synthetic/<name>` (where `bench simulate` writes), `<root>`
+    /// being `$CROWDBENCH_DATASETS` when set, else `datasets` under the working directory. Never
+    /// a directory the user did not point at: commands print the path they used.
     pub fn open(name_or_path: &str) -> Result<Dataset, DataError> {
         let direct = PathBuf::from(name_or_path);
         let bare =
             !name_or_path.contains(['/', '\\']) && name_or_path != "." && name_or_path != "..";
         let mut candidates = vec![direct];
         if bare {
-            candidates.push(Path::new("datasets").join(name_or_path));
-            candidates.push(Path::new("datasets/synthetic").join(name_or_path));
-            candidates.push(
-                Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("datasets")
-                    .join(name_or_path),
-            );
+            let root = std::env::var_os("CROWDBENCH_DATASETS")
+                .map(PathBuf::from)
+                .unwrap_or_else(|| PathBuf::from("datasets"));
+            candidates.push(root.join(name_or_path));
+            candidates.push(root.join("synthetic").join(name_or_path));
         }
-        candidates.dedup();
         let root = candidates
             .iter()
             .find(|p| p.join("dataset.json").is_file())
@@ -148,16 +145,37 @@ impl Dataset {
     /// Opens the dataset whose card is `root/dataset.json`.
     pub fn open_dir(root: &Path) -> Result<Dataset, DataError> {
         let path = root.join("dataset.json");
-        let text = std::fs::read_to_string(&path).map_err(|source| DataError::Io {
+        let text = std::fs::read_to_string(&path).map_err(|cause| DataError::Io {
             path: path.display().to_string(),
-            source,
+            cause,
         })?;
-        let card: DatasetCard = serde_json::from_str(&text).map_err(|e| DataError::Json {
-            path: path.display().to_string(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
+        let card: DatasetCard =
+            serde_json::from_str(text.trim_start_matches('\u{feff}')).map_err(|e| {
+                DataError::Json {
+                    path: path.display().to_string(),
+                    line: e.line(),
+                    column: e.column(),
+                    message: crate::error::json_message(&e),
+                }
+            })?;
+        let f = &card.format;
+        if f.frame_step < 1 {
+            return Err(DataError::Invalid {
+                path: path.display().to_string(),
+                field: "format.frame_step".into(),
+                value: f.frame_step.to_string(),
+                expected: "a whole number of frames ≥ 1 between a pedestrian's samples".into(),
+            });
+        }
+        if !(f.dt_s.is_finite() && f.dt_s > 0.0 && f.dt_s <= 3600.0) {
+            return Err(DataError::Invalid {
+                path: path.display().to_string(),
+                field: "format.dt_s".into(),
+                value: f.dt_s.to_string(),
+                expected: "the seconds between a pedestrian's samples, > 0 (0.4 for ETH/UCY)"
+                    .into(),
+            });
+        }
         for (scene, s) in &card.scenes {
             if !card.cameras.contains_key(&s.camera) {
                 return Err(DataError::Invalid {
@@ -198,13 +216,18 @@ impl Dataset {
     pub fn split_files(&self, scene: &str, part: Part) -> Result<Vec<PathBuf>, DataError> {
         self.scene(scene)?;
         let dir = self.root.join("splits").join(scene).join(part.name());
-        let entries = std::fs::read_dir(&dir).map_err(|source| DataError::Io {
+        let entries = std::fs::read_dir(&dir).map_err(|cause| DataError::Io {
             path: dir.display().to_string(),
-            source,
+            cause,
         })?;
+        // Regular files only (a FIFO or a device would block or never end), `.txt` in any case.
         let mut files: Vec<PathBuf> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|e| e == "txt"))
+            .filter(|p| {
+                p.extension()
+                    .is_some_and(|e| e.to_string_lossy().eq_ignore_ascii_case("txt"))
+                    && std::fs::metadata(p).is_ok_and(|m| m.file_type().is_file())
+            })
             .collect();
         files.sort();
         if files.is_empty() {

@@ -59,6 +59,10 @@ fn parse_id(
     Ok(x as i64)
 }
 
+/// The largest position, in metres, a trajectory file may hold: 100 km (no pedestrian scene is
+/// larger, and beyond it the models' f32 inputs lose centimetres).
+pub const MAX_COORD_M: f64 = 1.0e5;
+
 fn parse_coord(
     path: &Path,
     line: usize,
@@ -66,14 +70,18 @@ fn parse_coord(
     text: &str,
     what: &str,
 ) -> Result<f64, DataError> {
-    parse_number(
-        path,
-        line,
-        column,
-        text,
-        what,
-        "a finite position in metres",
-    )
+    const EXPECTED: &str = "a finite position in metres, at most 100 km (1e5) from the origin";
+    let x = parse_number(path, line, column, text, what, EXPECTED)?;
+    if x.abs() > MAX_COORD_M {
+        return Err(DataError::Parse {
+            path: path.display().to_string(),
+            line,
+            message: format!(
+                "column {column} ({what}): `{text}` is out of range; expected {EXPECTED}"
+            ),
+        });
+    }
+    Ok(x)
 }
 
 /// Parses trajectory text. `path` is only used in error messages.
@@ -81,6 +89,14 @@ fn parse_coord(
 /// Checks: 4 columns per line; whole-number ids; finite positions; no duplicate
 /// (frame, ped); each pedestrian's frames on its `frame_step` grid; at least one row.
 pub fn parse_trajectories(path: &Path, text: &str, frame_step: i64) -> Result<Vec<Row>, DataError> {
+    if frame_step < 1 {
+        return Err(DataError::Invalid {
+            path: path.display().to_string(),
+            field: "format.frame_step".into(),
+            value: frame_step.to_string(),
+            expected: "a whole number of frames ≥ 1 between a pedestrian's samples".into(),
+        });
+    }
     let mut rows = Vec::new();
     // (frame, ped) → line, for the duplicate message.
     let mut seen: HashMap<(i64, i64), usize> = HashMap::new();
@@ -139,9 +155,9 @@ pub fn parse_trajectories(path: &Path, text: &str, frame_step: i64) -> Result<Ve
 
 /// Reads a trajectory file into a `Recording` named after the file stem (no obstacles).
 pub fn read_recording(path: &Path, frame_step: i64, dt_s: f64) -> Result<Recording, DataError> {
-    let bytes = std::fs::read(path).map_err(|source| DataError::Io {
+    let bytes = std::fs::read(path).map_err(|cause| DataError::Io {
         path: path.display().to_string(),
-        source,
+        cause,
     })?;
     let text = String::from_utf8(bytes.clone()).map_err(|e| DataError::Parse {
         path: path.display().to_string(),
@@ -152,7 +168,7 @@ pub fn read_recording(path: &Path, frame_step: i64, dt_s: f64) -> Result<Recordi
             + 1,
         message: "not UTF-8 text; expected a 4-column text file".into(),
     })?;
-    let rows = parse_trajectories(path, &text, frame_step)?;
+    let rows = parse_trajectories(path, text.trim_start_matches('\u{feff}'), frame_step)?;
     let lines = rows.len();
     let name = path
         .file_stem()
@@ -187,10 +203,10 @@ pub fn format_trajectories(rows: &[Row]) -> String {
 
 /// Writes a recording's rows atomically.
 pub fn write_recording(path: &Path, rec: &Recording) -> Result<(), DataError> {
-    crate::fsutil::write_atomic(path, format_trajectories(&rec.rows).as_bytes()).map_err(|source| {
-        DataError::Io {
+    crate::fsutil::write_atomic(path, format_trajectories(&rec.rows).as_bytes()).map_err(|cause| {
+        DataError::Write {
             path: path.display().to_string(),
-            source,
+            cause,
         }
     })
 }
@@ -230,7 +246,7 @@ mod tests {
                 frame: 10,
                 ped: 1,
                 x: -1e-7,
-                y: 1e21,
+                y: 99_999.999_999_999_98,
             },
         ];
         let back = parse(&format_trajectories(&rows)).unwrap();

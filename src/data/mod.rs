@@ -22,12 +22,11 @@ pub use windows::{AgentTrack, PartialTrack, Protocol, Window, windows, windows_o
 /// Errors of the data layer; each names the file and, where there is one, the line or field.
 #[derive(Debug, thiserror::Error)]
 pub enum DataError {
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The OS error is printed once, in the message (it is not also the error's source).
+    #[error("{path}: cannot read: {cause}")]
+    Io { path: String, cause: std::io::Error },
+    #[error("{path}: cannot write: {cause}")]
+    Write { path: String, cause: std::io::Error },
     #[error("{path}:{line}: {message}")]
     Parse {
         path: String,
@@ -41,7 +40,7 @@ pub enum DataError {
         column: usize,
         message: String,
     },
-    #[error("{path}: {field}: found {value}, expected {expected}")]
+    #[error("{path}: {field}: {}, expected {expected}", if value == crate::error::MISSING { "missing".to_string() } else { format!("found {value}") })]
     Invalid {
         path: String,
         field: String,

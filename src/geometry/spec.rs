@@ -83,12 +83,9 @@ pub struct ObstacleFile {
 /// Errors from loading an obstacle file.
 #[derive(Debug, thiserror::Error)]
 pub enum ObstacleError {
-    #[error("{path}: cannot read: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The OS error is printed once, in the message (it is not also the error's source).
+    #[error("{path}: cannot read: {cause}")]
+    Io { path: String, cause: std::io::Error },
     #[error("{path}: line {line}, column {column}: {message}")]
     Parse {
         path: String,
@@ -453,19 +450,19 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(
     path: &Path,
     text: &str,
 ) -> Result<T, ObstacleError> {
-    serde_json::from_str(text).map_err(|e| ObstacleError::Parse {
+    serde_json::from_str(text.trim_start_matches('\u{feff}')).map_err(|e| ObstacleError::Parse {
         path: path.display().to_string(),
         line: e.line(),
         column: e.column(),
-        message: e.to_string(),
+        message: crate::error::json_message(&e),
     })
 }
 
 /// Loads and validates an obstacle file.
 pub fn load_obstacles(path: &Path) -> Result<Vec<Obstacle>, ObstacleError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ObstacleError::Io {
+    let text = std::fs::read_to_string(path).map_err(|cause| ObstacleError::Io {
         path: path.display().to_string(),
-        source,
+        cause,
     })?;
     let file: ObstacleFile = parse_json(path, &text)?;
     let mut problems = Vec::new();

@@ -40,6 +40,17 @@ pub enum ModelError {
 }
 
 use crate::data::WindowPrediction;
+impl ModelError {
+    /// Whether the user's input is at fault (exit code 2: non-finite data, a model name used
+    /// the wrong way) rather than the run (exit code 1: a tensor that could not be read back).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            ModelError::NonFinite { .. } | ModelError::Learned(_) | ModelError::NotLearned(_)
+        )
+    }
+}
+
 use crate::data::{Protocol, Recording, Window};
 
 /// The models `bench` knows by name.

@@ -81,10 +81,8 @@ impl PipelineError {
     /// Whether the user's input is at fault (exit code 2) rather than the run (exit code 1).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            PipelineError::Data(_)
-            | PipelineError::Scenario(_)
-            | PipelineError::Model(_)
-            | PipelineError::Usage(_) => true,
+            PipelineError::Data(_) | PipelineError::Scenario(_) | PipelineError::Usage(_) => true,
+            PipelineError::Model(e) => e.is_bad_input(),
             PipelineError::Train(e) => e.is_bad_input(),
             PipelineError::Write(crate::sim::dataset::WriteError::Occupied { .. }) => true,
             PipelineError::Report(e) => e.is_bad_input(),

@@ -105,83 +105,21 @@ pub fn check_file_output(path: &Path) -> Result<(), ReportError> {
     Ok(())
 }
 
-/// Whether process `pid` is alive (Linux: `/proc/<pid>`; elsewhere assumed alive).
-pub fn pid_alive(pid: u32) -> bool {
-    if cfg!(target_os = "linux") {
-        Path::new("/proc").join(pid.to_string()).exists()
-    } else {
-        true
-    }
-}
-
-/// Cleans what killed writers of `parent/name` left: temporary directories of dead pids are
-/// removed; a previous report moved aside by a dead writer is put back if the target is
-/// missing (else removed).
-pub fn clean_leftovers(parent: &Path, name: &str) {
-    let Ok(entries) = std::fs::read_dir(parent) else {
-        return;
-    };
-    let out = parent.join(name);
-    for e in entries.flatten() {
-        let file = e.file_name().to_string_lossy().into_owned();
-        for (tag, restore) in [(".tmp-", false), (".old-", true)] {
-            let prefix = format!(".{name}{tag}");
-            let Some(pid) = file
-                .strip_prefix(&prefix)
-                .and_then(|p| p.parse::<u32>().ok())
-            else {
-                continue;
-            };
-            if pid == std::process::id() || pid_alive(pid) {
-                continue;
-            }
-            let path = e.path();
-            if restore && !out.exists() {
-                let _ = std::fs::rename(&path, &out);
-            } else {
-                let _ = std::fs::remove_dir_all(&path);
-            }
-        }
-    }
-}
+pub use crate::fsutil::{clean_leftovers, pid_alive};
 
 /// Writes a report directory: `write(tmp)` fills a fresh temporary directory, which then
-/// replaces `out` (see the module doc).
+/// replaces `out` (see the module doc and [`crate::fsutil::replace_dir`]).
 pub fn write_dir_atomic(
     out: &Path,
     write: impl FnOnce(&Path) -> Result<(), ReportError>,
 ) -> Result<(), ReportError> {
-    let (parent, name) = parts(out)?;
-    std::fs::create_dir_all(&parent).map_err(|e| ReportError::io(&parent, &e))?;
-    clean_leftovers(&parent, &name);
-    let pid = std::process::id();
-    let tmp = parent.join(format!(".{name}.tmp-{pid}"));
-    let old = parent.join(format!(".{name}.old-{pid}"));
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).map_err(|e| ReportError::io(&tmp, &e))?;
-    }
-    std::fs::create_dir_all(&tmp).map_err(|e| ReportError::io(&tmp, &e))?;
-    // Errors name the target, not the temporary directory the user never asked for.
-    let result = write(&tmp)
-        .map_err(|e| rebase(e, &tmp, out))
-        .and_then(|()| {
-            let had_old = out.exists();
-            if had_old {
-                std::fs::rename(out, &old).map_err(|e| ReportError::io(out, &e))?;
-            }
-            std::fs::rename(&tmp, out).map_err(|e| ReportError::io(out, &e))?;
-            if had_old {
-                std::fs::remove_dir_all(&old).map_err(|e| ReportError::io(&old, &e))?;
-            }
-            Ok(())
-        });
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
-        if old.exists() && !out.exists() {
-            let _ = std::fs::rename(&old, out);
-        }
-    }
-    result
+    parts(out)?;
+    crate::fsutil::replace_dir(
+        out,
+        // Errors name the target, not the temporary directory the user never asked for.
+        |tmp| write(tmp).map_err(|e| rebase(e, tmp, out)),
+        |p, e| ReportError::io(p, &e),
+    )
 }
 
 fn rebase(e: ReportError, tmp: &Path, out: &Path) -> ReportError {

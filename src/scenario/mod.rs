@@ -20,11 +20,11 @@ use crate::geometry::{Obstacle, Point};
 /// Errors from reading a scenario file.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    #[error("{path}: cannot read: {source}")]
+    /// The OS error is printed once, in the message (it is not also the error's source).
+    #[error("{path}: cannot read: {cause}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     #[error("{path}: line {line}, column {column}: {message}")]
     Parse {
@@ -197,9 +197,9 @@ pub struct Scenario {
 
 /// Reads, parses and validates a scenario file.
 pub fn load_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
-    let bytes = std::fs::read(path).map_err(|source| ScenarioError::Io {
+    let bytes = std::fs::read(path).map_err(|cause| ScenarioError::Io {
         path: path.to_path_buf(),
-        source,
+        cause,
     })?;
     parse_scenario(path, &bytes)
 }
@@ -210,7 +210,7 @@ pub fn parse_scenario(path: &Path, bytes: &[u8]) -> Result<Scenario, ScenarioErr
         path: path.to_path_buf(),
         line: e.line(),
         column: e.column(),
-        message: e.to_string(),
+        message: crate::error::json_message(&e),
     })?;
     let mut s = validate(&spec).map_err(|problems| InvalidFile::new(path, problems))?;
     s.sha256 = crate::data::ethucy::sha256_hex(bytes);

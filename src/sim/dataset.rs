@@ -25,35 +25,55 @@ use crate::scenario::Scenario;
 /// Errors writing a dataset.
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
-    #[error("{path}: cannot write: {source}")]
+    /// The OS error is printed once, in the message (it is not also the error's source).
+    #[error("{path}: cannot write: {cause}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     #[error(
-        "{path}: exists and is not a dataset (no dataset.json) nor empty; expected a new or dataset directory to replace"
+        "{path}: exists and is neither empty nor a synthetic dataset that bench simulate wrote (its dataset.json names the generator); expected a new directory or an earlier synthetic dataset to replace (a real dataset is never replaced)"
     )]
     Occupied { path: PathBuf },
 }
 
-/// Whether `dir` may be replaced by a dataset: it does not exist, is an empty directory, or holds
-/// a `dataset.json` (an earlier dataset). Anything else is refused, never deleted.
+/// Whether `dir` may be replaced by a dataset: it has a name (not `.`), and does not exist, is an
+/// empty directory, or holds a dataset that `bench simulate` wrote (its card's
+/// `provenance.generator`). Anything else, a real dataset included, is refused, never deleted.
 pub fn replaceable(dir: &Path) -> bool {
+    if crate::fsutil::dir_parts(dir).is_none() {
+        return false;
+    }
     if !dir.exists() {
         return true;
     }
     if !dir.is_dir() {
         return false;
     }
-    dir.join("dataset.json").is_file()
+    written_by_simulate(&dir.join("dataset.json"))
         || std::fs::read_dir(dir).is_ok_and(|mut entries| entries.next().is_none())
 }
 
+/// Whether the card at `card` says `bench simulate` wrote its dataset.
+fn written_by_simulate(card: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(card) else {
+        return false;
+    };
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return false;
+    };
+    v["provenance"]["generator"]
+        .as_str()
+        .is_some_and(|g| g.starts_with(GENERATOR))
+}
+
+/// The card's `provenance.generator` of every dataset `bench simulate` writes.
+pub const GENERATOR: &str = "bench simulate";
+
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
-    move |source| WriteError::Io {
+    move |cause| WriteError::Io {
         path: path.to_path_buf(),
-        source,
+        cause,
     }
 }
 
@@ -131,7 +151,7 @@ pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> 
         "cameras": {name.as_str(): {"obstacles": obstacles_rel, "bounds": {"min": sc.bounds.min, "max": sc.bounds.max}}},
         "recordings": {name.as_str(): {"camera": name, "frames": samples, "rows": rec.rows.len(), "pedestrians": rec.num_peds()}},
         "provenance": {
-            "generator": "bench simulate (crowdbench social-force simulator, rapier2d 0.36.1)",
+            "generator": format!("{GENERATOR} (crowdbench social-force simulator, rapier2d 0.36.1)"),
             "crowdbench_version": crate::VERSION,
             "scenario": sc.name,
             "scenario_file": sc.path.file_name().map(|n| n.to_string_lossy().into_owned()),
@@ -173,9 +193,10 @@ fn scene_picture(sc: &Scenario, rec: &crate::data::Recording) -> (String, Vec<u8
     crate::report::figures::render_bytes(&plot, "scene").unwrap_or_default()
 }
 
-/// Writes the dataset to `out_dir`: into `<out_dir>.tmp-<pid>` first, then renamed into place
-/// (an existing dataset there is replaced only once the new one is complete; a directory that
-/// is neither empty nor a dataset is refused).
+/// Writes the dataset to `out_dir`: into `.<name>.tmp-<pid>` beside it first, then renamed into
+/// place (`crate::fsutil::replace_dir`: an existing dataset is replaced only once the new one is
+/// complete, and a kill between the renames is recovered by the next writer). A directory that is
+/// neither empty nor a dataset `bench simulate` wrote is refused.
 pub fn write_dataset(out_dir: &Path, sc: &Scenario, out: &SimOutput) -> Result<(), WriteError> {
     if !replaceable(out_dir) {
         return Err(WriteError::Occupied {
@@ -183,40 +204,23 @@ pub fn write_dataset(out_dir: &Path, sc: &Scenario, out: &SimOutput) -> Result<(
         });
     }
     let files = dataset_files(sc, out);
-    let name = out_dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "dataset".into());
-    let parent = match out_dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        if tmp.exists() {
-            std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
-        }
-        for (rel, bytes) in &files {
-            let path = tmp.join(rel);
-            if let Some(d) = path.parent() {
-                std::fs::create_dir_all(d).map_err(io(d))?;
+    crate::fsutil::replace_dir(
+        out_dir,
+        |tmp| {
+            // Errors name the dataset's own path, not the temporary directory.
+            for (rel, bytes) in &files {
+                let path = tmp.join(rel);
+                let named = out_dir.join(rel);
+                if let Some(d) = path.parent() {
+                    std::fs::create_dir_all(d).map_err(io(&named))?;
+                }
+                std::fs::write(&path, bytes).map_err(io(&named))?;
             }
-            std::fs::write(&path, bytes).map_err(io(&path))?;
-        }
-        let old = parent.join(format!(".{name}.old-{}", std::process::id()));
-        let had_old = out_dir.exists();
-        if had_old {
-            std::fs::rename(out_dir, &old).map_err(io(out_dir))?;
-        }
-        std::fs::rename(&tmp, out_dir).map_err(io(out_dir))?;
-        if had_old {
-            std::fs::remove_dir_all(&old).map_err(io(&old))?;
-        }
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
-    }
-    result
+            Ok(())
+        },
+        |p, cause| WriteError::Io {
+            path: p.to_path_buf(),
+            cause,
+        },
+    )
 }
