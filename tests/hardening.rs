@@ -215,3 +215,62 @@ fn a_dataset_name_resolves_from_the_working_directory_only() {
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+struct Poison(bool);
+
+impl burn::module::ModuleMapper for Poison {
+    fn map_float<const D: usize>(
+        &mut self,
+        param: burn::module::Param<burn::tensor::Tensor<D>>,
+    ) -> burn::module::Param<burn::tensor::Tensor<D>> {
+        if std::mem::replace(&mut self.0, false) {
+            param.map(|t| t.mul_scalar(f32::NAN))
+        } else {
+            param
+        }
+    }
+}
+
+#[test]
+fn a_checkpoint_with_nan_weights_is_refused() {
+    // Before: NaN weights were scored with exit 0 (ADE `NaN`, `null` in the JSON).
+    use burn::module::Module;
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let o = bench(
+        &root(),
+        &[
+            "train",
+            "--scene",
+            "hotel",
+            "--model",
+            "hh",
+            "--preset",
+            "quick",
+            "--epochs",
+            "1",
+            "--out",
+            &run.display().to_string(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (info, model) =
+        crowdbench::train::open_run(&run, &crowdbench::model::backend::device()).unwrap();
+    let _ = info;
+    // The loaded weights still read from the file: write the poisoned copy elsewhere first.
+    let tmp = dir.path().join("poisoned.bpk");
+    model.map(&mut Poison(true)).save_file(&tmp).unwrap();
+    for part in ["best", "last"] {
+        let p = run.join(part).join("model.bpk");
+        if p.is_file() {
+            std::fs::copy(&tmp, &p).unwrap();
+        }
+    }
+    let o = bench(
+        &root(),
+        &["eval", "--checkpoint", &run.display().to_string()],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("not finite") || e.contains("digest"), "{e}");
+}

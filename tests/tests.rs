@@ -5,6 +5,7 @@ mod cli;
 mod cmd;
 mod data;
 mod eval;
+mod fuzz;
 mod geometry;
 mod hardening;
 mod model;

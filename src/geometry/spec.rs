@@ -464,7 +464,12 @@ pub fn load_obstacles(path: &Path) -> Result<Vec<Obstacle>, ObstacleError> {
         path: path.display().to_string(),
         cause,
     })?;
-    let file: ObstacleFile = parse_json(path, &text)?;
+    parse_obstacles(path, &text)
+}
+
+/// Parses and validates the text of an obstacle file (`path` names it in messages).
+pub fn parse_obstacles(path: &Path, text: &str) -> Result<Vec<Obstacle>, ObstacleError> {
+    let file: ObstacleFile = parse_json(path, text)?;
     let mut problems = Vec::new();
     let obstacles = validate_obstacles("obstacles", &file.obstacles, &mut problems);
     if problems.is_empty() {

@@ -27,22 +27,42 @@ pub struct Checkpoint {
     pub weights_sha256: String,
 }
 
-/// Hashes every float parameter's shape and values in module order.
-struct WeightsHasher(Sha256);
+/// Hashes every float parameter's shape and values in module order, and counts the values that
+/// are not finite.
+struct WeightsHasher {
+    hash: Sha256,
+    non_finite: usize,
+    values: usize,
+}
 
 impl ModuleVisitor for WeightsHasher {
     fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
         let data = param.val().into_data();
-        self.0.update(format!("{:?}", data.shape()).as_bytes());
-        self.0.update(data.as_bytes());
+        self.hash.update(format!("{:?}", data.shape()).as_bytes());
+        self.hash.update(data.as_bytes());
+        if let Ok(v) = data.try_to_vec::<f32>() {
+            self.values += v.len();
+            self.non_finite += v.iter().filter(|x| !x.is_finite()).count();
+        }
     }
 }
 
-/// SHA-256 of a model's weights (see [`Checkpoint::weights_sha256`]).
-pub fn weights_digest(model: &Forecaster) -> String {
-    let mut h = WeightsHasher(Sha256::new());
+/// SHA-256 of a model's weights (see [`Checkpoint::weights_sha256`]) and how many of them are
+/// not finite.
+pub fn weights_digest(model: &Forecaster) -> (String, usize, usize) {
+    let mut h = WeightsHasher {
+        hash: Sha256::new(),
+        non_finite: 0,
+        values: 0,
+    };
     model.visit(&mut h);
-    h.0.finalize().iter().map(|b| format!("{b:02x}")).collect()
+    let digest = h
+        .hash
+        .finalize()
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    (digest, h.non_finite, h.values)
 }
 
 /// A baseline or a checkpoint.
@@ -67,7 +87,14 @@ impl Predictor {
         let (info, model) = open_run(dir, &device).map_err(|e| {
             PipelineError::from(e).during(format!("opening checkpoint {}", dir.display()))
         })?;
-        let weights_sha256 = weights_digest(&model);
+        let (weights_sha256, non_finite, values) = weights_digest(&model);
+        if non_finite > 0 {
+            // A model with NaN or infinite weights predicts NaN: refuse it rather than score it.
+            return Err(PipelineError::Usage(format!(
+                "checkpoint {}: {non_finite} of its {values} weights are not finite (NaN or infinite); expected a checkpoint of a run that trained without diverging",
+                dir.display()
+            )));
+        }
         Ok(Predictor::Learned(Box::new(Checkpoint {
             dir: dir.to_path_buf(),
             info,
