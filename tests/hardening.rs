@@ -260,10 +260,17 @@ fn a_checkpoint_with_nan_weights_is_refused() {
     // The loaded weights still read from the file: write the poisoned copy elsewhere first.
     let tmp = dir.path().join("poisoned.bpk");
     model.map(&mut Poison(true)).save_file(&tmp).unwrap();
+    // As a trainer whose weights went NaN would have written them: digest.json agrees.
+    let sha = crowdbench::data::ethucy::sha256_hex(&std::fs::read(&tmp).unwrap());
     for part in ["best", "last"] {
         let p = run.join(part).join("model.bpk");
         if p.is_file() {
             std::fs::copy(&tmp, &p).unwrap();
+            let dp = run.join(part).join("digest.json");
+            let mut d: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&dp).unwrap()).unwrap();
+            d["model_sha256"] = sha.clone().into();
+            std::fs::write(&dp, d.to_string()).unwrap();
         }
     }
     let o = bench(
@@ -272,5 +279,5 @@ fn a_checkpoint_with_nan_weights_is_refused() {
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
-    assert!(e.contains("not finite") || e.contains("digest"), "{e}");
+    assert!(e.contains("not finite"), "{e}");
 }

@@ -228,17 +228,15 @@ fn shipped_scenes_never_penetrate_obstacles() {
 #[test]
 fn blowup_names_agent_and_time() {
     // V0/σ overflows to infinity and exp(−b/σ) underflows to 0: the repulsion is NaN as soon as two
-    // pedestrians are within range, which the run must catch rather than record.
+    // pedestrians are within range, which the run must catch rather than record. Such forces are
+    // refused on entry now, so the values are set past validation.
     let text = corridor("", "").replace(
         "\"initial_count\": 1",
         "\"initial_count\": 2, \"initial_region\": {\"rect\": [0.5, 2, 1.5, 4]}",
     );
-    let text = text.replacen(
-        "\"simulation\"",
-        "\"social_force\": {\"ped_v0_m2_s2\": 1e308, \"ped_sigma_m\": 1e-300}, \"simulation\"",
-        1,
-    );
-    let sc = scene(&text);
+    let mut sc = scene(&text);
+    sc.social_force.ped_v0_m2_s2 = 1e308;
+    sc.social_force.ped_sigma_m = 1e-300;
     match simulate(&sc, &mut |_, _| {}) {
         Err(SimError::Blowup {
             agent,
@@ -249,12 +247,46 @@ fn blowup_names_agent_and_time() {
             assert!(time_s > 0.0 && time_s < 1.0, "t {time_s}");
             println!("{what}");
         }
-        Ok(_) => panic!("expected a blow-up"),
+        other => panic!("expected a blow-up, got {:?}", other.err()),
     }
-    // The CLI: exit 1, the agent and time named, nothing written.
+    // In a file, the same forces are bad input: exit 2, the fields named.
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("micro.json");
-    std::fs::write(&f, &text).unwrap();
+    let extreme = text.replacen(
+        "\"simulation\"",
+        "\"social_force\": {\"ped_v0_m2_s2\": 1e308, \"ped_sigma_m\": 1e-300}, \"simulation\"",
+        1,
+    );
+    std::fs::write(&f, &extreme).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_bench"))
+        .args(["validate".as_ref(), f.as_os_str()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("social_force.ped_v0_m2_s2") && err.contains("social_force.ped_sigma_m"),
+        "{err}"
+    );
+}
+
+/// Three walkers shut in a walled box: nobody can walk, so the run's own counts are impossible.
+pub fn trapped_scene() -> String {
+    r#"{"name": "boxed", "seed": 1,
+     "bounds": {"min": [0, 0], "max": [20, 6]},
+     "obstacles": [{"kind": "wall", "points": [[0.2, 2.0], [2.6, 2.0], [2.6, 4.0], [0.2, 4.0], [0.2, 2.0]]}],
+     "flows": [{"origin": {"rect": [0.9, 2.5, 1.9, 3.5]}, "destination": {"rect": [19, 0, 20, 6]},
+                "initial_count": 3, "speed": {"mean_m_s": 1.3, "std_m_s": 0}}],
+     "simulation": {"duration_s": 30, "stuck_after_s": 100}}"#
+        .to_string()
+}
+
+#[test]
+fn a_frozen_crowd_fails_the_run_and_writes_nothing() {
+    // Before: a crowd that never moved was written as a dataset with exit 0.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("boxed.json");
+    std::fs::write(&f, trapped_scene()).unwrap();
     let ds = dir.path().join("out");
     let out = Command::new(env!("CARGO_BIN_EXE_bench"))
         .arg("simulate")
@@ -266,7 +298,7 @@ fn blowup_names_agent_and_time() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("simulation blew up: agent") && err.contains("at t = "),
+        err.contains("the crowd froze") && err.contains("boxed.json"),
         "{err}"
     );
     assert!(!ds.exists());

@@ -78,9 +78,11 @@ fn stress_reports_every_level_and_a_failed_one() {
         obs.truncate(3);
     });
     level(&fam, "posts_2_three", |_| {});
-    // The repulsion overflows to NaN as soon as two walkers meet: the run blows up.
+    // Walkers shut in a walled box: the simulation fails (the crowd froze).
     level(&fam, "posts_3_broken", |v| {
-        v["social_force"] = serde_json::json!({"ped_v0_m2_s2": 1e308, "ped_sigma_m": 1e-300});
+        let boxed: serde_json::Value = serde_json::from_str(&crate::sim::trapped_scene()).unwrap();
+        v["obstacles"] = boxed["obstacles"].clone();
+        v["flows"] = boxed["flows"].clone();
     });
     let o = run(d, &stress_args(d, &fam.join("posts_")));
     let e = stderr(&o);

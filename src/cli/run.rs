@@ -48,6 +48,10 @@ pub struct RunArgs {
     /// Seed of the learned models' sampled rollouts.
     #[arg(long, default_value_t = 0)]
     pub sample_seed: u64,
+    /// Run a scenario larger than the size limits (steps, agent-steps, grid cells, memory;
+    /// `bench validate` prints the estimate).
+    #[arg(long)]
+    pub allow_large: bool,
 }
 
 pub fn run(a: RunArgs) -> anyhow::Result<ExitCode> {
@@ -63,6 +67,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<ExitCode> {
         fresh: a.fresh,
         workers: a.jobs,
         sample_seed: a.sample_seed,
+        allow_large: a.allow_large,
     };
     let progress = Progress::new(true);
     let mut outcome = run_pipeline(&req, &progress)?;

@@ -7,7 +7,7 @@ use clap::Args;
 
 use crate::pipeline::progress::Progress;
 use crate::pipeline::simulate::{SimStatus, default_dir, ensure_dataset, summary_lines};
-use crate::scenario::load_scenario;
+use crate::scenario::{limits_of, load_scenario_with};
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -16,10 +16,14 @@ pub struct SimulateArgs {
     /// Output dataset directory [default: datasets/synthetic/<name>].
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Run a scenario larger than the size limits (steps, agent-steps, grid cells, memory;
+    /// `bench validate` prints the estimate).
+    #[arg(long)]
+    pub allow_large: bool,
 }
 
 pub fn run(a: SimulateArgs) -> anyhow::Result<ExitCode> {
-    let sc = load_scenario(&a.scenario)?;
+    let sc = load_scenario_with(&a.scenario, &limits_of(a.allow_large))?;
     let out_dir = a.out.clone().unwrap_or_else(|| default_dir(&sc));
     if !crate::sim::dataset::replaceable(&out_dir) {
         return Err(super::UsageError(format!(

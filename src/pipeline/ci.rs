@@ -83,6 +83,7 @@ fn scenario(req: &CiRequest, file: &Path, progress: &Progress) -> CiScenario {
         distances: Vec::new(),
     };
     let rr = RunRequest {
+        allow_large: false,
         scenario: file.to_path_buf(),
         preset: req.preset,
         models: req.models.clone(),

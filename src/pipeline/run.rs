@@ -29,7 +29,7 @@ use crate::report::run::{
     Cell, Provenance, ReportRow, RunEntry, RunReport, ScenarioRef, Side, StageTime, TestSet,
     Timing, TransferRow,
 };
-use crate::scenario::{Scenario, load_scenario};
+use crate::scenario::{Scenario, limits_of, load_scenario_with};
 use crate::train::Preset;
 
 /// What `bench run` was asked.
@@ -51,6 +51,8 @@ pub struct RunRequest {
     /// Jobs side by side (0: one per core).
     pub workers: usize,
     pub sample_seed: u64,
+    /// Lift the scenario size limits (`--allow-large`).
+    pub allow_large: bool,
 }
 
 /// Everything `bench run` computed: the report and the data its figures are drawn from.
@@ -71,7 +73,7 @@ pub struct Checked {
 
 /// Validates the request before anything runs.
 pub fn check(req: &RunRequest) -> Result<Checked, PipelineError> {
-    let sc = load_scenario(&req.scenario)?;
+    let sc = load_scenario_with(&req.scenario, &limits_of(req.allow_large))?;
     let real_scene = sc.real.clone().ok_or_else(|| {
         PipelineError::Usage(format!(
             "{}: real: missing; expected the paired real scene (one of {}) so the report can put the synthetic crowd beside it",

@@ -42,7 +42,10 @@ pub fn is_current(dir: &Path, sc: &Scenario) -> bool {
         && field("crowdbench_version") == Some(crate::VERSION)
 }
 
-/// Runs the simulator on `sc` (a bar on a terminal).
+/// Seconds between progress lines of a simulation when no bar is drawn.
+const PROGRESS_LINE_S: f64 = 30.0;
+
+/// Runs the simulator on `sc` (a bar on a terminal, a line every half minute otherwise).
 pub fn simulate(
     sc: &Scenario,
     progress: &Progress,
@@ -52,10 +55,21 @@ pub fn simulate(
     let sim = Simulation::new(sc);
     let setup_s = t0.elapsed().as_secs_f64();
     let started = Instant::now();
+    // Without a terminal (a log, CI) a long run still says how far it is, every half minute.
+    let mut last_line = Instant::now();
     let run = sim.run(&mut |step, total| {
         if let Some(b) = &bar {
             b.set_length(total);
             b.set_position(step);
+        } else if last_line.elapsed().as_secs_f64() >= PROGRESS_LINE_S && total > 0 {
+            last_line = Instant::now();
+            let el = started.elapsed().as_secs_f64();
+            let eta = el * (total - step.min(total)) as f64 / step.max(1) as f64;
+            progress.line(format!(
+                "simulating {}: step {step} of {total} ({:.0} %), {el:.0} s so far, about {eta:.0} s left",
+                sc.name,
+                100.0 * step as f64 / total as f64
+            ));
         }
     });
     if let Some(b) = bar {
@@ -64,7 +78,9 @@ pub fn simulate(
     let run = run
         .map_err(|e| PipelineError::from(e).during(format!("simulating {}", sc.path.display())))?;
     let loop_s = started.elapsed().as_secs_f64();
-    Ok((finish(sc, run)?, setup_s, loop_s))
+    let output = finish(sc, run)
+        .map_err(|e| PipelineError::from(e).during(format!("simulating {}", sc.path.display())))?;
+    Ok((output, setup_s, loop_s))
 }
 
 /// The scenario's dataset at `dir`: reused when current (and not `fresh`), else simulated and

@@ -5,11 +5,13 @@
 //! collecting all problems (field path, value, expected) before failing. The simulator only ever
 //! sees a validated [`Scenario`].
 
+pub mod limits;
 pub mod spec;
 mod validate;
 
 use std::path::{Path, PathBuf};
 
+pub use limits::Limits;
 pub use spec::{ScenarioSpec, schema_json};
 pub use validate::validate;
 
@@ -195,25 +197,94 @@ pub struct Scenario {
     pub path: PathBuf,
 }
 
-/// Reads, parses and validates a scenario file.
+/// The default [`Limits`], or none with `--allow-large`.
+pub fn limits_of(allow_large: bool) -> Limits {
+    if allow_large {
+        Limits::none()
+    } else {
+        Limits::default()
+    }
+}
+
+/// Reads, parses and validates a scenario file, within the default [`Limits`].
 pub fn load_scenario(path: &Path) -> Result<Scenario, ScenarioError> {
+    load_scenario_with(path, &Limits::default())
+}
+
+/// Reads, parses and validates a scenario file; its estimated cost must be within `limits`.
+pub fn load_scenario_with(path: &Path, limits: &Limits) -> Result<Scenario, ScenarioError> {
     let bytes = std::fs::read(path).map_err(|cause| ScenarioError::Io {
         path: path.to_path_buf(),
         cause,
     })?;
-    parse_scenario(path, &bytes)
+    parse_scenario_with(path, &bytes, limits)
 }
 
-/// Parses and validates scenario bytes read from `path`.
+/// Parses and validates scenario bytes read from `path`, within the default [`Limits`].
 pub fn parse_scenario(path: &Path, bytes: &[u8]) -> Result<Scenario, ScenarioError> {
-    let spec: ScenarioSpec = serde_json::from_slice(bytes).map_err(|e| ScenarioError::Parse {
+    parse_scenario_with(path, bytes, &Limits::default())
+}
+
+/// Parses and validates scenario bytes read from `path`; every field problem, explicit
+/// `null` and exceeded limit is reported at once.
+pub fn parse_scenario_with(
+    path: &Path,
+    bytes: &[u8],
+    limits: &Limits,
+) -> Result<Scenario, ScenarioError> {
+    let parse_error = |e: serde_json::Error| ScenarioError::Parse {
         path: path.to_path_buf(),
         line: e.line(),
         column: e.column(),
         message: crate::error::json_message(&e),
-    })?;
-    let mut s = validate(&spec).map_err(|problems| InvalidFile::new(path, problems))?;
+    };
+    let spec: ScenarioSpec = serde_json::from_slice(bytes).map_err(parse_error)?;
+    // serde reads `"duration_s": null` as a missing field, i.e. the default: a user who wrote
+    // null meant something else, so it is refused rather than silently defaulted.
+    let value: serde_json::Value = serde_json::from_slice(bytes).map_err(parse_error)?;
+    let mut problems = Vec::new();
+    explicit_nulls("", &value, &mut problems);
+    let mut s = match validate(&spec) {
+        Ok(s) if problems.is_empty() => s,
+        Ok(_) => return Err(InvalidFile::new(path, problems).into()),
+        Err(p) => {
+            problems.extend(p);
+            return Err(InvalidFile::new(path, problems).into());
+        }
+    };
+    let over = limits::check(&limits::estimate(&s), limits);
+    if !over.is_empty() {
+        return Err(InvalidFile::new(path, over).into());
+    }
     s.sha256 = crate::data::ethucy::sha256_hex(bytes);
     s.path = path.to_path_buf();
     Ok(s)
+}
+
+/// A problem for every `null` in `v` (field path `at`).
+fn explicit_nulls(at: &str, v: &serde_json::Value, problems: &mut Vec<crate::error::Problem>) {
+    use serde_json::Value;
+    match v {
+        Value::Null => problems.push(crate::error::Problem::new(
+            if at.is_empty() { "(file)" } else { at },
+            "null",
+            "a value, or the field left out for its default (null is not a default)",
+        )),
+        Value::Object(m) => {
+            for (k, x) in m {
+                let sub = if at.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{at}.{k}")
+                };
+                explicit_nulls(&sub, x, problems);
+            }
+        }
+        Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                explicit_nulls(&format!("{at}[{i}]"), x, problems);
+            }
+        }
+        _ => {}
+    }
 }

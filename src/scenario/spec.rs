@@ -42,7 +42,8 @@ pub struct ScenarioSpec {
     /// Fractions of the recorded time for train / val / test (default 0.7 / 0.1 / 0.2).
     #[serde(default)]
     pub split: SplitSpec,
-    /// Prediction protocol: observed and predicted steps (default 8 / 12).
+    /// Prediction protocol: observed and predicted steps; must be 8 / 12, the ETH/UCY protocol
+    /// that `train` and `eval` use (kept so that files which spell it out still read).
     #[serde(default)]
     pub protocol: ProtocolSpec,
 }

@@ -4,6 +4,7 @@ use super::spec::{RegionSpec, ScenarioSpec};
 use super::*;
 use crate::error::{Problem, num};
 use crate::geometry::ObstacleKind;
+use crate::geometry::spec::fields::MAX_COORD_M;
 use crate::geometry::spec::validate_obstacles;
 
 struct Ctx<'a> {
@@ -32,8 +33,15 @@ impl Ctx<'_> {
     }
 
     fn point(&mut self, at: &str, p: [f64; 2], bounds: Option<&Rect>) -> bool {
-        if !(p[0].is_finite() && p[1].is_finite()) {
-            self.push(at, format!("{p:?}"), "a finite point [x, y] in metres");
+        if !p.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORD_M) {
+            self.push(
+                at,
+                format!("{p:?}"),
+                &format!(
+                    "a finite point [x, y] in metres, within {} m of the origin",
+                    num(MAX_COORD_M)
+                ),
+            );
             return false;
         }
         if let Some(b) = bounds
@@ -189,14 +197,21 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
         );
     }
     let b = &s.bounds;
-    let bounds_ok = b.min.iter().chain(&b.max).all(|x| x.is_finite())
+    let bounds_ok = b
+        .min
+        .iter()
+        .chain(&b.max)
+        .all(|x| x.is_finite() && x.abs() <= MAX_COORD_M)
         && b.max[0] > b.min[0]
         && b.max[1] > b.min[1];
     if !bounds_ok {
         c.push(
             "bounds",
             format!("min {:?}, max {:?}", b.min, b.max),
-            "finite corners with max > min in x and y (positive size)",
+            &format!(
+                "finite corners within {} m of the origin, with max > min in x and y (positive size)",
+                num(MAX_COORD_M)
+            ),
         );
     }
     let bounds = Rect {
@@ -417,10 +432,12 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
             |x| x > 0.0 && x <= 1.0,
             "a body radius in metres, 0 < r ≤ 1",
         );
+        let mut fits = true;
         if ok && g.count > 1 {
             // Neighbours on the circle must not overlap.
             let gap = 2.0 * spread * (std::f64::consts::PI / g.count as f64).sin();
             if gap < 2.0 * radius {
+                fits = false;
                 c.push(
                     format!("{at}.spread_m"),
                     num(spread),
@@ -432,7 +449,9 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
                 );
             }
         }
-        if ok && n_valid_obstacles {
+        // Only a group that fits on its circle is placed (at most a few thousand people: the
+        // circle is ≤ 5 m and a body ≥ 0.01 m), so a huge count cannot hang validation.
+        if ok && fits && n_valid_obstacles {
             for k in 0..g.count {
                 let a = std::f64::consts::TAU * k as f64 / g.count.max(1) as f64;
                 let p = [
@@ -465,50 +484,50 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
             "social_force.tau_s",
             f.tau_s,
             d.tau_s,
-            pos,
-            "a time in seconds > 0",
+            |x| (0.05..=10.0).contains(&x),
+            "a relaxation time in seconds, 0.05 ≤ τ ≤ 10 (Helbing–Molnár: 0.5)",
         ),
         v_max_factor: c.num(
             "social_force.v_max_factor",
             f.v_max_factor,
             d.v_max_factor,
-            |x| x >= 1.0,
-            "a factor ≥ 1",
+            |x| (1.0..=3.0).contains(&x),
+            "a factor, 1 ≤ f ≤ 3",
         ),
         ped_v0_m2_s2: c.num(
             "social_force.ped_v0_m2_s2",
             f.ped_v0_m2_s2,
             d.ped_v0_m2_s2,
-            |x| x >= 0.0,
-            "a strength in m²/s² ≥ 0",
+            |x| (0.0..=100.0).contains(&x),
+            "a strength in m²/s², 0 ≤ V0 ≤ 100 (Helbing–Molnár: 2.1)",
         ),
         ped_sigma_m: c.num(
             "social_force.ped_sigma_m",
             f.ped_sigma_m,
             d.ped_sigma_m,
-            pos,
-            "a range in metres > 0",
+            |x| (0.01..=5.0).contains(&x),
+            "a range in metres, 0.01 ≤ σ ≤ 5 (Helbing–Molnár: 0.3)",
         ),
         ped_step_s: c.num(
             "social_force.ped_step_s",
             f.ped_step_s,
             d.ped_step_s,
-            |x| x >= 0.0,
-            "a time in seconds ≥ 0",
+            |x| (0.0..=10.0).contains(&x),
+            "a time in seconds, 0 ≤ t ≤ 10",
         ),
         obstacle_u0_m2_s2: c.num(
             "social_force.obstacle_u0_m2_s2",
             f.obstacle_u0_m2_s2,
             d.obstacle_u0_m2_s2,
-            |x| x >= 0.0,
-            "a strength in m²/s² ≥ 0",
+            |x| (0.0..=1000.0).contains(&x),
+            "a strength in m²/s², 0 ≤ U0 ≤ 1000 (Helbing–Molnár: 10)",
         ),
         obstacle_r_m: c.num(
             "social_force.obstacle_r_m",
             f.obstacle_r_m,
             d.obstacle_r_m,
-            pos,
-            "a range in metres > 0",
+            |x| (0.01..=5.0).contains(&x),
+            "a range in metres, 0.01 ≤ R ≤ 5 (Helbing–Molnár: 0.2)",
         ),
         fov_deg: c.num(
             "social_force.fov_deg",
@@ -619,11 +638,22 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
     }
     let obs = s.protocol.obs.unwrap_or(8);
     let pred = s.protocol.pred.unwrap_or(12);
-    if obs < 2 {
-        c.push("protocol.obs", obs, "at least 2 observed steps");
+    // `bench train` and `bench eval` use the ETH/UCY protocol, obs 8 / pred 12, on every
+    // dataset; a scenario asking for another would be written to the card and then ignored, so
+    // it is refused (the field stays so that older files which spell out 8 / 12 still read).
+    if obs != 8 {
+        c.push(
+            "protocol.obs",
+            obs,
+            "8 (train and eval use the ETH/UCY protocol, 8 observed steps)",
+        );
     }
-    if pred < 1 {
-        c.push("protocol.pred", pred, "at least 1 predicted step");
+    if pred != 12 {
+        c.push(
+            "protocol.pred",
+            pred,
+            "12 (train and eval use the ETH/UCY protocol, 12 predicted steps)",
+        );
     }
 
     if !problems.is_empty() {

@@ -24,6 +24,52 @@ pub enum SimError {
         time_s: f64,
         what: String,
     },
+    /// The run finished but its own counts say the physics failed (see [`implausible`]).
+    #[error("simulation failed: {0}")]
+    Implausible(String),
+}
+
+/// Mean walking speed below which a crowd with flows is called frozen, m/s (real crowds walk
+/// at 1.1–1.5 m/s on average even counting the people who stand).
+pub const FROZEN_BELOW_M_S: f64 = 0.1;
+
+/// Why a finished run cannot be trusted, if it cannot: bodies inside obstacles (the contact
+/// solver lost them: f32 precision far from the origin, or forces beyond its range), or a
+/// crowd with flows that never moved.
+pub fn implausible(stats: &RunStats, speed: &SpeedStats, has_flows: bool) -> Option<String> {
+    if stats.obstacle_penetrations > 0 {
+        return Some(format!(
+            "{} agent-steps inside an obstacle by more than {} m: the contact physics failed \
+             (coordinates far from the origin lose f32 precision; forces too strong for the step)",
+            stats.obstacle_penetrations, stats.penetration_tol_m
+        ));
+    }
+    if has_flows && stats.spawned > 0 {
+        match speed.mean_m_s {
+            Some(v) if v < FROZEN_BELOW_M_S => {
+                let trapped = if stats.unreachable_flows.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        " (no walkable route for flows {})",
+                        stats.unreachable_flows.join(", ")
+                    )
+                };
+                return Some(format!(
+                    "the crowd froze{trapped}: mean speed {v:.4} m/s over {} samples of {} walkers, expected at least {FROZEN_BELOW_M_S} m/s",
+                    speed.samples, stats.spawned
+                ));
+            }
+            None => {
+                return Some(format!(
+                    "{} walkers entered but not one moving sample was recorded",
+                    stats.spawned
+                ));
+            }
+            _ => {}
+        }
+    }
+    None
 }
 
 /// What a run counted; written into the dataset card.
@@ -149,6 +195,9 @@ pub fn finish(sc: &Scenario, (rows, stats): (Vec<Row>, RunStats)) -> Result<SimO
         sha256: sc.sha256.clone(),
     };
     let speed = speed_stats(&recording);
+    if let Some(why) = implausible(&stats, &speed, !sc.flows.is_empty()) {
+        return Err(SimError::Implausible(why));
+    }
     Ok(SimOutput {
         recording,
         stats,

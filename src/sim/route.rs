@@ -38,15 +38,25 @@ pub struct Raster {
     pub comfort: Vec<f32>,
 }
 
+/// The raster of `bounds`: cell size (metres) and cells in x and y, as floats so that the
+/// scenario limits can size an absurd scene without overflowing (`scenario::limits`).
+pub fn raster_dims(bounds: &Rect) -> (f64, f64, f64) {
+    let w = bounds.max[0] - bounds.min[0];
+    let h = bounds.max[1] - bounds.min[1];
+    let cell_m = 0.2f64.max((w * h / 250_000.0).sqrt());
+    (
+        cell_m,
+        (w / cell_m).ceil().max(1.0),
+        (h / cell_m).ceil().max(1.0),
+    )
+}
+
 impl Raster {
     /// Rasterises `bounds` with cells of about 0.2 m (coarser for huge scenes, at most ~250 000
     /// cells).
     pub fn new(bounds: &Rect, obstacles: &[Obstacle]) -> Raster {
-        let w = bounds.max[0] - bounds.min[0];
-        let h = bounds.max[1] - bounds.min[1];
-        let cell_m = 0.2f64.max((w * h / 250_000.0).sqrt());
-        let nx = (w / cell_m).ceil().max(1.0) as usize;
-        let ny = (h / cell_m).ceil().max(1.0) as usize;
+        let (cell_m, nx, ny) = raster_dims(bounds);
+        let (nx, ny) = (nx as usize, ny as usize);
         let boxes: Vec<[f64; 4]> = obstacles.iter().map(|o| o.bounds()).collect();
         let mut clearance = vec![5.0f32; nx * ny];
         let mut comfort = vec![5.0f32; nx * ny];

@@ -67,6 +67,17 @@ pub struct Env {
     obstacle_cutoff: f64,
 }
 
+/// Side of the blocks that index nearby obstacles, metres.
+const BLOCK_M: f64 = 1.0;
+
+/// Blocks of the obstacle index in x and y (a 1 m margin on every side), as floats so that the
+/// scenario limits can size an absurd scene without overflowing (`scenario::limits`).
+pub fn block_dims(bounds: &Rect) -> (f64, f64) {
+    let w = bounds.max[0] - bounds.min[0] + 2.0;
+    let h = bounds.max[1] - bounds.min[1] + 2.0;
+    ((w / BLOCK_M).ceil(), (h / BLOCK_M).ceil())
+}
+
 impl Env {
     pub fn new(
         params: SocialForce,
@@ -80,10 +91,10 @@ impl Env {
             .map(|(r, radius)| Field::new(&raster, r, *radius))
             .collect();
         let obstacle_cutoff = OBSTACLE_CUTOFF_R * params.obstacle_r_m;
-        let block_m = 1.0;
+        let block_m = BLOCK_M;
         let origin = [bounds.min[0] - 1.0, bounds.min[1] - 1.0];
-        let bnx = ((bounds.max[0] - origin[0] + 1.0) / block_m).ceil() as usize;
-        let bny = ((bounds.max[1] - origin[1] + 1.0) / block_m).ceil() as usize;
+        let (bnx, bny) = block_dims(bounds);
+        let (bnx, bny) = (bnx as usize, bny as usize);
         let reach = obstacle_cutoff + block_m * std::f64::consts::FRAC_1_SQRT_2;
         let mut near = vec![Vec::new(); bnx * bny];
         for (k, cell) in near.iter_mut().enumerate() {

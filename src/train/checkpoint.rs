@@ -5,14 +5,18 @@
 //! <run>/last/model.bpk      burn's `save_file` (burnpack) of the latest epoch's weights
 //! <run>/last/optimizer.bpk  the Adam state (burn's `ModuleOptimizer::save`)
 //! <run>/last/state.json     epochs done, best epoch, loss curve so far
+//! <run>/last/digest.json    SHA-256 of the two .bpk files and of the config they belong to
 //! <run>/best/…              the same for the epoch with the best validation ADE
+//! <run>/.lock               held (advisory file lock) by the one `bench train` writing the run
 //! <run>/loss_curve.csv      epoch, train NLL, validation ADE/FDE, seconds
 //! <run>/loss_curve.json     the same as JSON
 //! ```
 //!
-//! A checkpoint is written into `<run>/.<name>.tmp/` and then renamed into place (the previous
-//! one is moved aside first and removed after), so a killed run always leaves a complete
-//! checkpoint: `last` or, between the two renames, `.last.old`, which [`resolve`] finds.
+//! A checkpoint is written into `<run>/.<name>.tmp-<pid>/` and renamed into place by
+//! [`crate::fsutil::replace_dir`] (the previous one moved aside to `.<name>.old-<pid>` first), so
+//! a killed run always leaves a complete checkpoint; [`resolve`] puts back one a kill left
+//! aside. Loading checks `digest.json`: a truncated or swapped `.bpk`, or a checkpoint of another
+//! config, is refused rather than scored or resumed.
 
 use std::path::{Path, PathBuf};
 
@@ -76,10 +80,87 @@ pub fn data_digest(train: &[Recording], val: &[Recording]) -> String {
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> TrainError + '_ {
-    move |source| TrainError::Io {
+    move |cause| TrainError::Io {
         path: path.display().to_string(),
-        source,
+        cause,
     }
+}
+
+/// `digest.json` of a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckpointDigest {
+    pub model_sha256: String,
+    /// `None` for `best/`, which keeps no optimizer state.
+    pub optimizer_sha256: Option<String>,
+    /// SHA-256 of the config (as JSON) the weights were trained with.
+    pub config_sha256: String,
+}
+
+/// SHA-256 (hex) of `bytes`.
+fn sha256(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// SHA-256 of a file's bytes.
+fn file_sha256(path: &Path) -> Result<String, TrainError> {
+    Ok(sha256(&std::fs::read(path).map_err(io(path))?))
+}
+
+/// SHA-256 of a config's JSON.
+pub fn config_sha256(config: &TrainConfig) -> String {
+    sha256(serde_json::to_string(config).unwrap_or_default().as_bytes())
+}
+
+fn corrupt(path: &Path, message: impl Into<String>) -> TrainError {
+    TrainError::Corrupt {
+        path: path.display().to_string(),
+        message: message.into(),
+    }
+}
+
+/// Checks the checkpoint in `dir` against its `digest.json` and `config`.
+pub fn verify(dir: &Path, config: &TrainConfig, with_optimizer: bool) -> Result<(), TrainError> {
+    let dp = dir.join("digest.json");
+    if !dp.is_file() {
+        return Err(corrupt(
+            &dp,
+            "missing; expected the digest every checkpoint of this version has (retrain the run)",
+        ));
+    }
+    let d: CheckpointDigest = read_json(&dp)?;
+    if d.config_sha256 != config_sha256(config) {
+        return Err(corrupt(
+            dir,
+            "the weights belong to another config than run.json's; expected a checkpoint of this run",
+        ));
+    }
+    let mp = dir.join("model.bpk");
+    let found = file_sha256(&mp)?;
+    if found != d.model_sha256 {
+        return Err(corrupt(
+            &mp,
+            format!(
+                "SHA-256 {}…, expected {}… (digest.json): the file is truncated or was replaced",
+                &found[..12],
+                &d.model_sha256[..d.model_sha256.len().min(12)]
+            ),
+        ));
+    }
+    if with_optimizer {
+        let op = dir.join("optimizer.bpk");
+        let want = d.optimizer_sha256.as_deref().unwrap_or("");
+        let found = file_sha256(&op)?;
+        if found != want {
+            return Err(corrupt(
+                &op,
+                "SHA-256 differs from digest.json: the file is truncated or was replaced",
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn record(path: &Path) -> impl FnOnce(burn::store::RecordError) -> TrainError + '_ {
@@ -101,10 +182,7 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), TrainError
 /// Reads a JSON file.
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, TrainError> {
     let text = std::fs::read_to_string(path).map_err(io(path))?;
-    serde_json::from_str(&text).map_err(|e| TrainError::Record {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })
+    serde_json::from_str(&text).map_err(|e| corrupt(path, e.to_string()))
 }
 
 /// Saves model, optimizer and state as checkpoint `name` under `run`.
@@ -114,39 +192,43 @@ pub fn save(
     model: &Forecaster,
     optim: Option<&ModuleOptimizer>,
     state: &TrainState,
+    config: &TrainConfig,
 ) -> Result<(), TrainError> {
-    let tmp = run.join(format!(".{name}.tmp"));
-    let dst = run.join(name);
-    let old = run.join(format!(".{name}.old"));
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp).map_err(io(&tmp))?;
-    }
-    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
-    let mp = tmp.join("model.bpk");
-    model.clone().save_file(&mp).map_err(record(&mp))?;
-    if let Some(o) = optim {
-        let op = tmp.join("optimizer.bpk");
-        o.save(&op).map_err(record(&op))?;
-    }
-    write_json(&tmp.join("state.json"), state)?;
-    if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(io(&old))?;
-    }
-    if dst.exists() {
-        std::fs::rename(&dst, &old).map_err(io(&dst))?;
-    }
-    std::fs::rename(&tmp, &dst).map_err(io(&dst))?;
-    if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(io(&old))?;
-    }
-    Ok(())
+    crate::fsutil::replace_dir(
+        &run.join(name),
+        |tmp| {
+            let mp = tmp.join("model.bpk");
+            model.clone().save_file(&mp).map_err(record(&mp))?;
+            let optimizer_sha256 = match optim {
+                Some(o) => {
+                    let op = tmp.join("optimizer.bpk");
+                    o.save(&op).map_err(record(&op))?;
+                    Some(file_sha256(&op)?)
+                }
+                None => None,
+            };
+            write_json(&tmp.join("state.json"), state)?;
+            let digest = CheckpointDigest {
+                model_sha256: file_sha256(&mp)?,
+                optimizer_sha256,
+                config_sha256: config_sha256(config),
+            };
+            write_json(&tmp.join("digest.json"), &digest)
+        },
+        |p, cause| TrainError::Io {
+            path: p.display().to_string(),
+            cause,
+        },
+    )
 }
 
-/// The directory of checkpoint `name` under `run` (or the one moved aside by a killed save).
+/// The directory of checkpoint `name` under `run`. A checkpoint a killed save left moved aside
+/// (`.<name>.old-<pid>` of a dead pid, `name` missing) is put back first, and the temporary
+/// directories of dead savers removed.
 pub fn resolve(run: &Path, name: &str) -> Option<PathBuf> {
-    [run.join(name), run.join(format!(".{name}.old"))]
-        .into_iter()
-        .find(|d| d.join("model.bpk").is_file() && d.join("state.json").is_file())
+    crate::fsutil::clean_leftovers(run, name);
+    let d = run.join(name);
+    (d.join("model.bpk").is_file() && d.join("state.json").is_file()).then_some(d)
 }
 
 /// Loads a checkpoint's weights into a model built from `config`.
@@ -161,17 +243,18 @@ pub fn load_model(
             path: dir.display().to_string(),
         });
     }
+    verify(dir, config, false)?;
     config
         .forecaster
         .init(device)
         .try_load_file(&mp)
-        .map_err(record(&mp))
+        .map_err(|e| corrupt(&mp, e.to_string()))
 }
 
 /// Loads the optimizer state of a checkpoint into `optim`.
 pub fn load_optimizer(dir: &Path, optim: ModuleOptimizer) -> Result<ModuleOptimizer, TrainError> {
     let op = dir.join("optimizer.bpk");
-    optim.load(&op).map_err(record(&op))
+    optim.load(&op).map_err(|e| corrupt(&op, e.to_string()))
 }
 
 /// A trained model ready for prediction: `run.json` plus the `best` checkpoint (falling back to

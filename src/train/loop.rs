@@ -228,9 +228,9 @@ fn write_curve(run: &Path, history: &[EpochRecord]) -> Result<(), TrainError> {
         );
     }
     let p = run.join("loss_curve.csv");
-    crate::fsutil::write_atomic(&p, csv.as_bytes()).map_err(|source| TrainError::Io {
+    crate::fsutil::write_atomic(&p, csv.as_bytes()).map_err(|cause| TrainError::Io {
         path: p.display().to_string(),
-        source,
+        cause,
     })?;
     checkpoint::write_json(&run.join("loss_curve.json"), &history)
 }
@@ -302,6 +302,13 @@ pub fn train(
         scene: opts.scene.clone(),
     };
     let info_path = run.join("run.json");
+    if opts.resume && !info_path.is_file() {
+        return Err(TrainError::NothingToResume {
+            path: run.display().to_string(),
+        });
+    }
+    // Held until this function returns: a second `bench train` into the same run stops here.
+    let _lock = super::lock::lock_run(run)?;
     let mut optim: ModuleOptimizer = AdamConfig::new().with_epsilon(cfg.adam_epsilon).init();
     let (mut model, mut state) = if info_path.is_file() {
         if !opts.resume {
@@ -324,18 +331,21 @@ pub fn train(
         }
         match checkpoint::resolve(run, "last") {
             Some(dir) => {
+                checkpoint::verify(&dir, cfg, true)?;
                 let model = checkpoint::load_model(&dir, cfg, &device)?;
                 optim = checkpoint::load_optimizer(&dir, optim)?;
                 let state: TrainState = checkpoint::read_json(&dir.join("state.json"))?;
+                if let Some(best) = checkpoint::resolve(run, "best") {
+                    checkpoint::verify(&best, cfg, false)?;
+                }
+                // A kill after the checkpoint but before the curve leaves the curve an epoch
+                // short: the checkpoint's history is the truth, so the curve is rewritten.
+                write_curve(run, &state.history)?;
                 (model, state)
             }
             None => (cfg.forecaster.init(&device), TrainState::default()),
         }
     } else {
-        std::fs::create_dir_all(run).map_err(|source| TrainError::Io {
-            path: run.display().to_string(),
-            source,
-        })?;
         checkpoint::write_json(&info_path, &info)?;
         (cfg.forecaster.init(&device), TrainState::default())
     };
@@ -517,9 +527,9 @@ pub fn train(
             state.finished = Some(format!("all {} epochs", cfg.epochs));
         }
         if better {
-            checkpoint::save(run, "best", &model, None, &state)?;
+            checkpoint::save(run, "best", &model, None, &state, cfg)?;
         }
-        checkpoint::save(run, "last", &model, Some(&optim), &state)?;
+        checkpoint::save(run, "last", &model, Some(&optim), &state, cfg)?;
         write_curve(run, &state.history)?;
     }
     Ok(TrainOutcome {

@@ -6,6 +6,7 @@
 
 pub mod checkpoint;
 pub mod config;
+pub mod lock;
 pub mod r#loop;
 
 pub use checkpoint::{EpochRecord, RunInfo, TrainState, open_run};
@@ -15,14 +16,23 @@ pub use r#loop::{TrainOptions, TrainOutcome, clip_global_norm, train};
 /// Errors of training and checkpoint handling.
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        #[source]
-        source: std::io::Error,
-    },
+    /// The OS error is printed once, in the message (it is not also the error's source).
+    #[error("{path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
+    /// Writing a record (a checkpoint, a JSON file) failed.
     #[error("{path}: {message}")]
     Record { path: String, message: String },
+    /// A checkpoint or record that cannot be read back as written.
+    #[error("{path}: corrupt checkpoint: {message}")]
+    Corrupt { path: String, message: String },
+    #[error(
+        "{path}: another `bench train` (pid {pid}) is writing this run; wait for it, or choose another --out"
+    )]
+    Busy { path: String, pid: String },
+    #[error(
+        "{path}: --resume: run.json is missing; expected a run directory that `bench train` started (nothing to resume here)"
+    )]
+    NothingToResume { path: String },
     #[error(
         "{path}: no checkpoint there; expected a directory `bench train` wrote (run.json, best/ or last/)"
     )]
@@ -58,6 +68,9 @@ impl TrainError {
             TrainError::NoCheckpoint { .. }
                 | TrainError::Exists { .. }
                 | TrainError::Mismatch { .. }
+                | TrainError::Corrupt { .. }
+                | TrainError::Busy { .. }
+                | TrainError::NothingToResume { .. }
                 | TrainError::NoWindows
                 | TrainError::Model(crate::model::ModelError::NonFinite { .. })
         )
