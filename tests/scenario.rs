@@ -131,6 +131,75 @@ fn every_problem_is_reported_at_once() {
 }
 
 #[test]
+fn stop_fields_are_validated_all_at_once() {
+    // Old scenarios (no dwell, no pauses) stay valid and never stop.
+    let s = parse(MINIMAL).unwrap();
+    assert!(s.flows[0].dwell.is_none() && s.flows[0].pauses.is_none());
+    assert_eq!(
+        (s.social_force.hold_slack_m, s.social_force.hold_push_m_s2),
+        (0.3, 1.5)
+    );
+    let text = r#"{
+      "name": "stops", "seed": 1,
+      "bounds": {"min": [0, 0], "max": [10, 6]},
+      "obstacles": [{"kind": "bench", "center": [5, 3], "size_m": [3, 2]}],
+      "flows": [{"origin": {"rect": [0, 0, 1, 6]}, "destination": {"rect": [9, 0, 10, 6]}, "rate_per_min": 5,
+                 "dwell": {"fraction": 1.5, "spots": [[20, 3], [5, 3]], "spread_m": 0.3, "duration_s": [10, 5]},
+                 "pauses": {"rate_per_min": -1, "duration_s": [0, 3]}},
+                {"origin": {"rect": [0, 0, 1, 6]}, "destination": {"rect": [9, 0, 10, 6]}, "rate_per_min": 5,
+                 "dwell": {"fraction": 0.5, "spots": [], "duration_s": [1, 2]}}],
+      "social_force": {"hold_slack_m": -0.1, "hold_push_m_s2": 1e9}
+    }"#;
+    let Err(ScenarioError::Invalid(e)) = parse(text) else {
+        panic!("expected validation problems")
+    };
+    let ats: Vec<&str> = e.problems.iter().map(|p| p.at.as_str()).collect();
+    for want in [
+        "flows[0].dwell.fraction",
+        "flows[0].dwell.duration_s",
+        "flows[0].dwell.spots[0]",
+        "flows[0].pauses.rate_per_min",
+        "flows[0].pauses.duration_s",
+        "flows[1].dwell.spots",
+        "social_force.hold_slack_m",
+        "social_force.hold_push_m_s2",
+    ] {
+        assert!(ats.contains(&want), "missing {want} in {ats:?}");
+    }
+    let msg = e.to_string();
+    assert!(
+        msg.contains("flows[0].dwell.duration_s: found [10, 5], expected [min, max] in seconds"),
+        "{msg}"
+    );
+    // A spot whose square lies on the bench has no room (checked once the rest is valid).
+    let text = MINIMAL.replace(
+        r#""rate_per_min": 30}"#,
+        r#""rate_per_min": 30, "dwell": {"fraction": 0.5, "spots": [[5, 3]], "spread_m": 0.3, "duration_s": [5, 10]}}"#,
+    ).replace(
+        r#""flows""#,
+        r#""obstacles": [{"kind": "bench", "center": [5, 3], "size_m": [3, 2]}], "flows""#,
+    );
+    let Err(ScenarioError::Invalid(e)) = parse(&text) else {
+        panic!("expected the spot refused: {text}")
+    };
+    assert_eq!(e.problems.len(), 1, "{e}");
+    assert_eq!(e.problems[0].at, "flows[0].dwell.spots[0].rect", "{e}");
+    // And a valid one is kept.
+    let ok = MINIMAL.replace(
+        r#""rate_per_min": 30}"#,
+        r#""rate_per_min": 30, "dwell": {"fraction": 0.5, "spots": [[5, 3]], "duration_s": [5, 10]}, "pauses": {"rate_per_min": 1, "duration_s": [1, 4]}}"#,
+    );
+    let s = parse(&ok).unwrap();
+    let d = s.flows[0].dwell.as_ref().unwrap();
+    assert_eq!(
+        (d.fraction, d.min_s, d.max_s, d.spots.len()),
+        (0.5, 5.0, 10.0, 1)
+    );
+    assert_eq!(d.spots[0].min, [4.25, 2.25]);
+    assert_eq!(s.flows[0].pauses.unwrap().rate_per_min, 1.0);
+}
+
+#[test]
 fn regions_outside_bounds_or_inside_obstacles_are_errors() {
     let text = r#"{
       "name": "r", "seed": 1,

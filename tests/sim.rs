@@ -456,3 +456,113 @@ fn group_members_are_pulled_towards_their_group() {
     );
     assert!((gain - 0.04).abs() < 1e-3, "gain {gain}");
 }
+
+/// The longest run of consecutive recorded steps slower than 0.1 m/s of each track, seconds.
+fn longest_stand_s(out: &crowdbench::sim::SimOutput) -> Vec<f64> {
+    let dt = out.recording.dt_s;
+    out.recording
+        .tracks()
+        .values()
+        .map(|t| {
+            let (mut best, mut run) = (0usize, 0usize);
+            for w in t.windows(2) {
+                let d = ((w[1].1[0] - w[0].1[0]).powi(2) + (w[1].1[1] - w[0].1[1]).powi(2)).sqrt();
+                run = if d / dt < 0.1 { run + 1 } else { 0 };
+                best = best.max(run);
+            }
+            best as f64 * dt
+        })
+        .collect()
+}
+
+#[test]
+fn dweller_stops_for_the_drawn_time_and_walks_on() {
+    // Every walker stops in the 1.5 m square around (10, 3) for exactly 8 s, then walks on to
+    // the east. Coming to rest from 1.3 m/s (τ 0.5 s) takes about 1.3 s of the 8 below
+    // 0.1 m/s, so the recorded stand is 8 s less the slowing down.
+    let dwell = r#", "dwell": {"fraction": 1, "spots": [[10, 3]], "duration_s": [8, 8]}"#;
+    let out = run(&scene(&corridor("", dwell)));
+    println!("{:?}", out.stats);
+    assert_eq!(
+        (out.stats.spawned, out.stats.finished, out.stats.stuck),
+        (1, 1, 0)
+    );
+    assert_eq!((out.stats.dwells, out.stats.pauses), (1, 0));
+    let stand = longest_stand_s(&out);
+    println!("longest stand {stand:?} s");
+    assert!((6.0..=8.4).contains(&stand[0]), "{stand:?}");
+    // It stood inside the square, and walked at its speed before and after.
+    let track = out.recording.tracks().into_values().next().unwrap();
+    let still: Vec<[f64; 2]> = track
+        .windows(2)
+        .filter(|w| ((w[1].1[0] - w[0].1[0]).abs() + (w[1].1[1] - w[0].1[1]).abs()) < 0.01)
+        .map(|w| w[0].1)
+        .collect();
+    assert!(
+        still
+            .iter()
+            .all(|p| (p[0] - 10.0).abs() < 1.5 && (p[1] - 3.0).abs() < 0.8),
+        "{still:?}"
+    );
+    assert!(
+        (out.speed.percentiles_m_s[4] - 1.3).abs() < 0.02,
+        "{:?}",
+        out.speed
+    );
+    // Without the dwell the same walker never stands.
+    let plain = run(&scene(&corridor("", "")));
+    assert_eq!(longest_stand_s(&plain), vec![0.0]);
+}
+
+#[test]
+fn stop_and_go_walkers_pause_and_arrive() {
+    // 30 pauses a minute of walking: the 15 s walk holds several (P(none) ≈ e^−7).
+    let pauses = r#", "pauses": {"rate_per_min": 30, "duration_s": [2, 4]}"#;
+    let out = run(&scene(&corridor("", pauses)));
+    println!("{:?}", out.stats);
+    assert_eq!((out.stats.finished, out.stats.stuck), (1, 0));
+    assert!(out.stats.pauses >= 1, "{:?}", out.stats);
+    let stand = longest_stand_s(&out);
+    assert!(stand[0] >= 0.8 && stand[0] <= 4.0, "{stand:?}");
+}
+
+#[test]
+fn standing_group_holds_still_while_walkers_pass() {
+    // Four people stand 0.5 m around (10, 5) while 20 walkers a minute pass 1.5 m from them;
+    // every simulation step is recorded (record_step_s = dt_s). Their mutual repulsion and the
+    // passers-by's pushes stay inside the dead zone: nobody dithers. With the hold switched
+    // off (slack 0, dead zone 0: the drift back to the spot of before) they do move.
+    let text = |social: &str| {
+        corridor("", "")
+            .replace("\"initial_count\": 1", "\"rate_per_min\": 20")
+            .replace(
+                "\"simulation\": {",
+                &format!("{social}\"standing_groups\": [{{\"center\": [10, 5.0], \"count\": 4}}], \"simulation\": {{\"record_step_s\": 0.04, "),
+            )
+    };
+    let worst_step = |text: &str| {
+        let out = run(&scene(text));
+        println!("{:?}", out.stats);
+        assert!(
+            out.stats.spawned >= 8 && out.stats.standing == 4,
+            "{:?}",
+            out.stats
+        );
+        let tracks = out.recording.tracks();
+        let mut worst = 0.0f64;
+        for id in 1..=4 {
+            for w in tracks[&id].windows(2) {
+                let d = ((w[1].1[0] - w[0].1[0]).powi(2) + (w[1].1[1] - w[0].1[1]).powi(2)).sqrt();
+                worst = worst.max(d);
+            }
+        }
+        worst
+    };
+    let held = worst_step(&text(""));
+    let loose = worst_step(&text(
+        "\"social_force\": {\"hold_slack_m\": 0, \"hold_push_m_s2\": 0}, ",
+    ));
+    println!("largest step of a standing member: {held} m held, {loose} m without the hold");
+    assert!(held < 0.002, "a standing member moved {held} m in one step");
+    assert!(loose > 0.005, "without the hold: {loose} m");
+}

@@ -7,6 +7,7 @@
 
 pub mod spec;
 mod validate;
+mod validate_stops;
 
 use std::path::{Path, PathBuf};
 
@@ -108,6 +109,26 @@ pub struct Flow {
     pub speed_std_m_s: f64,
     pub radius_m: f64,
     pub groups: Option<Groups>,
+    pub dwell: Option<Dwell>,
+    pub pauses: Option<Pauses>,
+}
+
+/// Stops at spots on the way, validated (see `spec::DwellSpec`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dwell {
+    pub fraction: f64,
+    /// Each spot as the square region whose entering starts the stay.
+    pub spots: Vec<Rect>,
+    pub min_s: f64,
+    pub max_s: f64,
+}
+
+/// Stop-and-go pauses, validated (see `spec::PauseSpec`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pauses {
+    pub rate_per_min: f64,
+    pub min_s: f64,
+    pub max_s: f64,
 }
 
 /// People standing still around a point.
@@ -132,6 +153,8 @@ pub struct SocialForce {
     pub fov_deg: f64,
     pub fov_outside_weight: f64,
     pub group_cohesion_m_s2: f64,
+    pub hold_slack_m: f64,
+    pub hold_push_m_s2: f64,
 }
 
 impl Default for SocialForce {
@@ -148,6 +171,8 @@ impl Default for SocialForce {
             fov_deg: 200.0,
             fov_outside_weight: 0.5,
             group_cohesion_m_s2: 1.0,
+            hold_slack_m: 0.3,
+            hold_push_m_s2: 1.5,
         }
     }
 }

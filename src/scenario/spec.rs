@@ -115,6 +115,39 @@ pub struct FlowSpec {
     pub radius_m: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub groups: Option<GroupSpec>,
+    /// Stops on the way: some arrivals stop at a spot for a while (a bench, a shop window, a
+    /// meeting point) and then walk on to their destination (default: nobody stops).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dwell: Option<DwellSpec>,
+    /// Stop-and-go: short pauses wherever the walker happens to be (default: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pauses: Option<PauseSpec>,
+}
+
+/// Stopping at a spot on the way. A walking group decides, picks and stays as one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct DwellSpec {
+    /// Probability that an arrival (a lone walker or a whole group) stops, 0..1.
+    pub fraction: f64,
+    /// Where they stop, points [x, y] in metres; each stopping arrival picks one at random.
+    pub spots: Vec<[f64; 2]>,
+    /// A walker stops on entering the square of this half-side around its spot, metres
+    /// (default 0.75), so stoppers spread out instead of queueing for one point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spread_m: Option<f64>,
+    /// Shortest and longest stay [min, max], s, drawn log-uniformly between them.
+    pub duration_s: [f64; 2],
+}
+
+/// Short pauses while walking (looking around, a phone call), at Poisson times.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PauseSpec {
+    /// Pauses per minute of walking (a walking group pauses together).
+    pub rate_per_min: f64,
+    /// Shortest and longest pause [min, max], s, drawn log-uniformly between them.
+    pub duration_s: [f64; 2],
 }
 
 /// People standing still around a point for the whole run.
@@ -167,6 +200,14 @@ pub struct SocialForceSpec {
     /// after Moussaïd et al. 2010; 0 switches it off) [1.0].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub group_cohesion_m_s2: Option<f64>,
+    /// A standing agent (standing group, dwelling or pausing walker) pushed less than this far
+    /// from its spot stays where it is instead of being pulled back, m [0.3].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_slack_m: Option<f64>,
+    /// Pedestrian, obstacle and group pushes on a standing agent are ignored up to this
+    /// strength (a dead zone, so standing people do not dither), m/s² [1.5].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_push_m_s2: Option<f64>,
 }
 
 /// Simulation timing.

@@ -6,17 +6,22 @@ use crate::error::{Problem, num};
 use crate::geometry::ObstacleKind;
 use crate::geometry::spec::validate_obstacles;
 
-struct Ctx<'a> {
-    problems: &'a mut Vec<Problem>,
+pub(super) struct Ctx<'a> {
+    pub(super) problems: &'a mut Vec<Problem>,
 }
 
 impl Ctx<'_> {
-    fn push(&mut self, at: impl Into<String>, value: impl std::fmt::Display, expected: &str) {
+    pub(super) fn push(
+        &mut self,
+        at: impl Into<String>,
+        value: impl std::fmt::Display,
+        expected: &str,
+    ) {
         self.problems.push(Problem::new(at, value, expected));
     }
 
     /// `x` (or `default`) must be finite and satisfy `ok`.
-    fn num(
+    pub(super) fn num(
         &mut self,
         at: &str,
         x: Option<f64>,
@@ -31,7 +36,7 @@ impl Ctx<'_> {
         v
     }
 
-    fn point(&mut self, at: &str, p: [f64; 2], bounds: Option<&Rect>) -> bool {
+    pub(super) fn point(&mut self, at: &str, p: [f64; 2], bounds: Option<&Rect>) -> bool {
         if !(p[0].is_finite() && p[1].is_finite()) {
             self.push(at, format!("{p:?}"), "a finite point [x, y] in metres");
             return false;
@@ -51,11 +56,11 @@ impl Ctx<'_> {
 }
 
 /// Whether a body of `radius` fits at `p` (inside the bounds, clear of every obstacle).
-fn free(p: Point, radius: f64, bounds: &Rect, obstacles: &[Obstacle]) -> bool {
+pub(super) fn free(p: Point, radius: f64, bounds: &Rect, obstacles: &[Obstacle]) -> bool {
     bounds.contains(p) && obstacles.iter().all(|o| o.distance(p) > radius)
 }
 
-fn region(
+pub(super) fn region(
     c: &mut Ctx,
     at: &str,
     r: &RegionSpec,
@@ -375,6 +380,14 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
                 max_size: g.size[1],
             })
         });
+        let dwell = f.dwell.as_ref().and_then(|d| {
+            let geometry = bounds_ok.then_some((&bounds, obstacles.as_slice(), n_valid_obstacles));
+            super::validate_stops::dwell(&mut c, &format!("{at}.dwell"), d, geometry, radius)
+        });
+        let pauses = f
+            .pauses
+            .as_ref()
+            .and_then(|p| super::validate_stops::pauses(&mut c, &format!("{at}.pauses"), p));
         if let (Some(origin), Some(destination), Some(initial_region)) =
             (origin, destination, initial_rect)
         {
@@ -389,6 +402,8 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
                 speed_std_m_s: std,
                 radius_m: radius,
                 groups,
+                dwell,
+                pauses,
             });
         }
     }
@@ -530,6 +545,20 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
             d.group_cohesion_m_s2,
             |x| (0.0..=10.0).contains(&x),
             "an acceleration in m/s², 0 ≤ a ≤ 10",
+        ),
+        hold_slack_m: c.num(
+            "social_force.hold_slack_m",
+            f.hold_slack_m,
+            d.hold_slack_m,
+            |x| (0.0..=2.0).contains(&x),
+            "a distance in metres, 0 ≤ d ≤ 2",
+        ),
+        hold_push_m_s2: c.num(
+            "social_force.hold_push_m_s2",
+            f.hold_push_m_s2,
+            d.hold_push_m_s2,
+            |x| (0.0..=50.0).contains(&x),
+            "an acceleration in m/s², 0 ≤ a ≤ 50",
         ),
     };
 

@@ -106,6 +106,32 @@ pub fn group_cohesion(p: V2, c: V2, n: usize, threshold_m: f64, strength_m_s2: f
     scale(d, strength_m_s2 * (nd - threshold_m).min(1.0) / nd)
 }
 
+/// Driving term of a standing agent (a standing group's member, a dwelling or pausing walker)
+/// whose spot lies `offset` away: within `slack_m` of it, only damping towards rest (`−v / τ`),
+/// so a small nudge is not pulled back and nobody rocks about the spot; farther, a return to
+/// the spot at `(|offset| − slack) / τ`, at most `v0`.
+#[inline]
+pub fn hold_driving(offset: V2, v: V2, v0: f64, slack_m: f64, tau_s: f64) -> V2 {
+    let d = norm(offset);
+    if d <= slack_m {
+        return scale(v, -1.0 / tau_s);
+    }
+    driving(unit(offset), v0.min((d - slack_m) / tau_s), v, tau_s)
+}
+
+/// Dead zone: `a` shortened by `threshold` (zero when weaker). A standing agent ignores the
+/// steady pushes of its neighbours and the obstacles it stands by, and yields only to real ones
+/// (someone squeezing past), without a jump at the threshold.
+#[inline]
+pub fn dead_zone(a: V2, threshold: f64) -> V2 {
+    let n = norm(a);
+    if n <= threshold {
+        [0.0, 0.0]
+    } else {
+        scale(a, (n - threshold) / n)
+    }
+}
+
 /// Caps a velocity at `v_max` (keeping its direction).
 #[inline]
 pub fn cap_speed(v: V2, v_max: f64) -> V2 {
@@ -210,6 +236,34 @@ mod tests {
             group_cohesion([0.0, 0.0], [3.0, 0.0], 1, 0.5, 1.0),
             [0.0, 0.0]
         );
+    }
+
+    #[test]
+    fn hold_driving_damps_inside_the_slack_and_returns_beyond() {
+        // 0.2 m off the spot (slack 0.3 m), moving at 0.4 m/s: pure damping, −v/τ = −0.8 m/s².
+        let a = hold_driving([0.2, 0.0], [0.4, 0.0], 1.3, 0.3, 0.5);
+        assert!(close(a, [-0.8, 0.0], 1e-12), "{a:?}");
+        // At rest on the spot: no force at all (no dithering).
+        assert_eq!(
+            hold_driving([0.0, 0.0], [0.0, 0.0], 1.3, 0.3, 0.5),
+            [0.0, 0.0]
+        );
+        // 0.55 m off, at rest: back at (0.55 − 0.3) / 0.5 = 0.5 m/s, a = 0.5 / 0.5 = 1 m/s².
+        let a = hold_driving([0.0, -0.55], [0.0, 0.0], 1.3, 0.3, 0.5);
+        assert!(close(a, [0.0, -1.0], 1e-12), "{a:?}");
+        // Far off: the return speed is capped at v0 (0.5 m/s → a = 1 m/s²).
+        let a = hold_driving([5.0, 0.0], [0.0, 0.0], 0.5, 0.3, 0.5);
+        assert!(close(a, [1.0, 0.0], 1e-12), "{a:?}");
+    }
+
+    #[test]
+    fn dead_zone_ignores_weak_pushes_and_is_continuous() {
+        assert_eq!(dead_zone([0.9, 1.2], 1.5), [0.0, 0.0]);
+        // |a| = 2.5, threshold 1.5: the same direction, length 1.
+        assert!(close(dead_zone([1.5, 2.0], 1.5), [0.6, 0.8], 1e-12));
+        let just_above = dead_zone([1.5 + 1e-9, 0.0], 1.5);
+        assert!(norm(just_above) < 1e-8);
+        assert_eq!(dead_zone([3.0, 0.0], 0.0), [3.0, 0.0]);
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //! [`dataset`] writes a run as a dataset directory that `bench eval` reads like ETH/UCY.
 
 pub mod dataset;
+pub mod dwell;
 pub mod forces;
 pub mod route;
 pub mod world;
@@ -33,6 +34,12 @@ pub struct RunStats {
     pub spawned: u64,
     /// People of the standing groups.
     pub standing: u64,
+    /// Stops at a dwell spot (one per walker who stopped).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub dwells: u64,
+    /// Stop-and-go pauses.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub pauses: u64,
     /// Walkers that reached their destination and left.
     pub finished: u64,
     /// Walkers removed after moving less than 0.5 m in `stuck_after_s`.
@@ -59,6 +66,10 @@ pub struct RunStats {
     /// Flows whose destination cannot be reached from (the middle of) their origin: their
     /// walkers end up stuck.
     pub unreachable_flows: Vec<String>,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 impl RunStats {

@@ -15,15 +15,16 @@ use rapier2d::prelude::{
     ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, Vector as RVec,
 };
 
+use super::dwell::{Action, Behaviour};
 use super::forces::{
-    V2, add, cap_speed, driving, fov_weight, group_cohesion, norm, obstacle_repulsion,
-    ped_repulsion, scale, sub, unit,
+    V2, add, cap_speed, dead_zone, driving, fov_weight, group_cohesion, hold_driving, norm,
+    obstacle_repulsion, ped_repulsion, scale, sub, unit,
 };
 use super::route::{Field, Raster};
 use super::{RunStats, SimError};
 use crate::data::Row;
 use crate::geometry::Obstacle;
-use crate::scenario::{Rect, Region, Scenario, SocialForce};
+use crate::scenario::{Flow, Rect, Region, Scenario, SocialForce};
 
 /// Pedestrians farther apart than this do not interact, metres.
 pub const PED_CUTOFF_M: f64 = 2.5;
@@ -44,7 +45,8 @@ pub struct AgentState {
     pub radius: f64,
     /// Desired speed.
     pub v0: f64,
-    /// Index of its floor field, or `None` for a standing agent (who holds `home`).
+    /// Index of its floor field, or `None` for a standing agent (a standing group's member, a
+    /// dwelling or pausing walker), who holds `home`.
     pub field: Option<usize>,
     pub home: V2,
     /// Walking group (0: walks alone).
@@ -215,7 +217,9 @@ impl Default for StepMeasure {
 }
 
 /// The new velocity of every agent, computed from the frozen `agents` alone (the frozen-state
-/// step): `v' = cap(v + dt·(driving + Σ w·ped_repulsion + Σ obstacle_repulsion), 1.3·v0)`.
+/// step): `v' = cap(v + dt·(driving + Σ w·ped_repulsion + Σ obstacle_repulsion), 1.3·v0)`; for
+/// a standing agent `driving` is [`hold_driving`] about its spot and the pushes pass through
+/// [`dead_zone`] (so standing people hold still instead of dithering).
 /// `out[i]` belongs to `agents[i]`; the result does not depend on the order of `agents`.
 pub fn desired_velocities(
     agents: &[AgentState],
@@ -251,13 +255,16 @@ pub fn desired_velocities(
     for (i, a) in agents.iter().enumerate() {
         let target = env.target(a);
         let to_target = sub(target, a.pos);
-        let (e, v0) = match a.field {
-            Some(_) => (unit(to_target), a.v0),
-            // Standing: drift back to the spot, slowing as it nears.
-            None => (unit(to_target), a.v0.min(norm(to_target) / p.tau_s)),
-        };
+        let e = unit(to_target);
         let heading = if norm(a.vel) > 0.1 { unit(a.vel) } else { e };
-        let mut acc = driving(e, v0, a.vel, p.tau_s);
+        let standing = a.field.is_none();
+        // A walker's terms add up in one sum (in the order they always did); a standing agent's
+        // pushes are summed apart, for the dead zone.
+        let mut acc = if standing {
+            [0.0, 0.0]
+        } else {
+            driving(e, a.v0, a.vel, p.tau_s)
+        };
         if let Some(&(sum, n)) = groups.get(&a.group) {
             // Members keep within about half the group's side-by-side width of its centroid.
             let threshold = 0.5 * (n as f64 - 1.0) * (2.0 * a.radius + 0.15) + 0.3;
@@ -323,6 +330,10 @@ pub fn desired_velocities(
                 );
             }
         }
+        if standing {
+            let hold = hold_driving(to_target, a.vel, a.v0, p.hold_slack_m, p.tau_s);
+            acc = add(hold, dead_zone(acc, p.hold_push_m_s2));
+        }
         let v = add(a.vel, scale(acc, dt_s));
         out.push(cap_speed(v, p.v_max_factor * a.v0.max(0.05)));
     }
@@ -338,6 +349,7 @@ struct Agent {
     flow: Option<usize>,
     anchor: V2,
     anchor_t: f64,
+    behaviour: Behaviour,
 }
 
 struct FlowState {
@@ -345,6 +357,34 @@ struct FlowState {
     /// Groups that arrived but found no room yet (their sizes).
     pending: std::collections::VecDeque<u32>,
     field: usize,
+    /// Floor field of each dwell spot of the flow.
+    spot_fields: Vec<usize>,
+}
+
+/// Advances a walker's waiting and dwelling plan ([`Behaviour::step`]) after the physics step
+/// and applies it: walking on (its flow's `field`) or standing at a spot; counts the stops.
+fn advance_behaviour(a: &mut Agent, t: f64, flow: &Flow, field: usize, stats: &mut RunStats) {
+    let spots = flow.dwell.as_ref().map_or(&[][..], |d| &d.spots[..]);
+    let was_holding = a.behaviour.holding();
+    let heading_for_spot = a.behaviour.spot().is_some();
+    let (pos, vel) = (a.state.pos, a.state.vel);
+    match a.behaviour.step(t, pos, vel, flow, spots) {
+        Action::Keep => {}
+        Action::Walk => {
+            a.state.field = Some(field);
+            // The stay does not count towards being stuck.
+            (a.anchor, a.anchor_t) = (pos, t);
+        }
+        Action::Hold { home } => {
+            a.state.field = None;
+            a.state.home = home;
+            if !was_holding && heading_for_spot {
+                stats.dwells += 1;
+            } else if !was_holding {
+                stats.pauses += 1;
+            }
+        }
+    }
 }
 
 /// A running simulation of one scenario.
@@ -399,19 +439,25 @@ impl<'a> Simulation<'a> {
 
         let mut fields_for: Vec<(Region, f64)> = Vec::new();
         let mut flows = Vec::new();
+        let mut field_of = |key: (Region, f64)| match fields_for.iter().position(|k| *k == key) {
+            Some(i) => i,
+            None => {
+                fields_for.push(key);
+                fields_for.len() - 1
+            }
+        };
         for f in &sc.flows {
-            let key = (f.destination.clone(), f.radius_m);
-            let field = match fields_for.iter().position(|k| *k == key) {
-                Some(i) => i,
-                None => {
-                    fields_for.push(key);
-                    fields_for.len() - 1
-                }
-            };
+            let field = field_of((f.destination.clone(), f.radius_m));
+            let spots = f.dwell.as_ref().map_or(&[][..], |d| &d.spots[..]);
+            let spot_fields = spots
+                .iter()
+                .map(|r| field_of((Region::Rect(*r), f.radius_m)))
+                .collect();
             flows.push(FlowState {
                 next_arrival_s: f64::INFINITY,
                 pending: Default::default(),
                 field,
+                spot_fields,
             });
         }
         let env = Env::new(
@@ -462,13 +508,14 @@ impl<'a> Simulation<'a> {
             let f = &sc.flows[fi];
             for _ in 0..f.initial_count {
                 let v0 = sim.draw_speed(fi);
+                let seed = sim.draw_behaviour_seed(fi);
                 let placed = (0..50).find_map(|_| {
                     let p = sim.sample_rect(&f.initial_region);
                     sim.fits(p, f.radius_m).then_some(p)
                 });
                 match placed {
                     Some(p) => {
-                        sim.spawn(fi, p, v0, 0);
+                        sim.spawn(fi, p, v0, 0, seed);
                     }
                     None => sim.stats.initial_unplaced += 1,
                 }
@@ -491,6 +538,13 @@ impl<'a> Simulation<'a> {
             Err(_) => f.speed_mean_m_s,
         };
         z.clamp(0.3, 2.5)
+    }
+
+    /// The seed of an arrival's [`Behaviour`]; `None` (and no draw) for a flow that never
+    /// stops, so such flows keep their random stream.
+    fn draw_behaviour_seed(&mut self, fi: usize) -> Option<u64> {
+        let f = &self.sc.flows[fi];
+        (f.dwell.is_some() || f.pauses.is_some()).then(|| self.rng.random::<u64>())
     }
 
     fn draw_gap(&mut self, fi: usize) -> f64 {
@@ -568,16 +622,25 @@ impl<'a> Simulation<'a> {
             flow: flow.map(|f| f.0),
             anchor: p,
             anchor_t: t,
+            behaviour: Behaviour::none(),
         });
     }
 
-    /// Spawns one walker of flow `fi` at `p`, already walking towards its waypoint.
-    fn spawn(&mut self, fi: usize, p: V2, v0: f64, group: u32) {
-        let field = self.flows[fi].field;
+    /// Spawns one walker of flow `fi` at `p`, already walking towards its waypoint (its dwell
+    /// spot's, if it is to stop on the way).
+    fn spawn(&mut self, fi: usize, p: V2, v0: f64, group: u32, seed: Option<u64>) {
+        let behaviour = Behaviour::new(seed, &self.sc.flows[fi], self.time_s());
+        let field = match behaviour.spot() {
+            Some(k) => self.flows[fi].spot_fields[k],
+            None => self.flows[fi].field,
+        };
         let w = self.env.fields[field].waypoint(&self.env.raster, p);
         let vel = scale(unit(sub(w, p)), v0);
         let radius = self.sc.flows[fi].radius_m;
         self.add_agent(p, vel, radius, v0, Some((fi, field)), group);
+        if let Some(a) = self.agents.last_mut() {
+            a.behaviour = behaviour;
+        }
         self.stats.spawned += 1;
     }
 
@@ -619,6 +682,8 @@ impl<'a> Simulation<'a> {
             });
             if ok {
                 let v0 = self.draw_speed(fi);
+                // One seed for the whole group: its members stop and pause together.
+                let seed = self.draw_behaviour_seed(fi);
                 let group = if size > 1 {
                     self.next_group += 1;
                     self.next_group - 1
@@ -626,7 +691,7 @@ impl<'a> Simulation<'a> {
                     0
                 };
                 for p in pts {
-                    self.spawn(fi, p, v0, group);
+                    self.spawn(fi, p, v0, group, seed);
                 }
                 return true;
             }
@@ -750,8 +815,12 @@ impl<'a> Simulation<'a> {
             a.state.pos = pos;
             a.state.vel = vel;
             if let Some(fi) = a.flow {
-                if self.sc.flows[fi].destination.reached(pos) {
+                let flow = &self.sc.flows[fi];
+                advance_behaviour(a, t, flow, self.flows[fi].field, &mut self.stats);
+                if flow.destination.reached(pos) {
                     leave.push((k, false));
+                } else if a.behaviour.holding() {
+                    (a.anchor, a.anchor_t) = (pos, t);
                 } else if t - a.anchor_t >= self.sc.timing.stuck_after_s {
                     if norm(sub(pos, a.anchor)) < 0.5 {
                         leave.push((k, true));

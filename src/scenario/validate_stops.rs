@@ -1,0 +1,108 @@
+//! The stopping behaviour of a flow (`dwell`, `pauses`), validated like the rest of the file:
+//! every problem pushed with its field path, the value and what was expected.
+
+use super::spec::{DwellSpec, PauseSpec, RegionSpec};
+use super::validate::{Ctx, region};
+use super::{Dwell, Pauses, Rect};
+use crate::error::num;
+use crate::geometry::Obstacle;
+
+/// `[min, max]` durations in seconds with 0 < min ≤ max ≤ 3600.
+fn durations(c: &mut Ctx, at: &str, d: [f64; 2]) -> bool {
+    let ok = d.iter().all(|x| x.is_finite()) && d[0] > 0.0 && d[0] <= d[1] && d[1] <= 3600.0;
+    if !ok {
+        c.push(
+            at,
+            format!("[{}, {}]", num(d[0]), num(d[1])),
+            "[min, max] in seconds with 0 < min ≤ max ≤ 3600",
+        );
+    }
+    ok
+}
+
+fn fraction(c: &mut Ctx, at: &str, p: f64) -> bool {
+    let ok = p.is_finite() && (0.0..=1.0).contains(&p);
+    if !ok {
+        c.push(at, num(p), "a probability 0 ≤ p ≤ 1");
+    }
+    ok
+}
+
+/// Validates a flow's `dwell`. `geometry` is `None` while the bounds are invalid (reported
+/// already); its `bool` says whether every obstacle is valid (else the room check is skipped).
+pub(super) fn dwell(
+    c: &mut Ctx,
+    at: &str,
+    d: &DwellSpec,
+    geometry: Option<(&Rect, &[Obstacle], bool)>,
+    radius: f64,
+) -> Option<Dwell> {
+    let mut ok = fraction(c, &format!("{at}.fraction"), d.fraction);
+    ok &= durations(c, &format!("{at}.duration_s"), d.duration_s);
+    let spread = c.num(
+        &format!("{at}.spread_m"),
+        d.spread_m,
+        0.75,
+        |x| x > 0.0 && x <= 5.0,
+        "a half-side in metres, 0 < s ≤ 5",
+    );
+    ok &= spread.is_finite() && spread > 0.0 && spread <= 5.0;
+    if d.spots.is_empty() {
+        c.push(
+            format!("{at}.spots"),
+            "[]",
+            "at least one spot [x, y] to stop at",
+        );
+        ok = false;
+    }
+    let mut spots = Vec::new();
+    for (k, p) in d.spots.iter().enumerate() {
+        let at = format!("{at}.spots[{k}]");
+        let Some((bounds, obstacles, obstacles_ok)) = geometry else {
+            continue;
+        };
+        if !c.point(&at, *p, Some(bounds)) || !ok {
+            ok = false;
+            continue;
+        }
+        // The square around the spot, cut to the bounds, must have room for a body.
+        let q = [
+            (p[0] - spread).max(bounds.min[0]),
+            (p[1] - spread).max(bounds.min[1]),
+            (p[0] + spread).min(bounds.max[0]),
+            (p[1] + spread).min(bounds.max[1]),
+        ];
+        let spec = RegionSpec {
+            rect: Some(q),
+            door: None,
+        };
+        match region(c, &at, &spec, bounds, obstacles, obstacles_ok, radius) {
+            Some(super::Region::Rect(r)) => spots.push(r),
+            _ => ok = false,
+        }
+    }
+    (ok && geometry.is_some()).then_some(Dwell {
+        fraction: d.fraction,
+        spots,
+        min_s: d.duration_s[0],
+        max_s: d.duration_s[1],
+    })
+}
+
+/// Validates a flow's `pauses`.
+pub(super) fn pauses(c: &mut Ctx, at: &str, p: &PauseSpec) -> Option<Pauses> {
+    let rate_ok = p.rate_per_min.is_finite() && (0.0..=60.0).contains(&p.rate_per_min);
+    if !rate_ok {
+        c.push(
+            format!("{at}.rate_per_min"),
+            num(p.rate_per_min),
+            "pauses per minute of walking, 0 ≤ rate ≤ 60",
+        );
+    }
+    let d_ok = durations(c, &format!("{at}.duration_s"), p.duration_s);
+    (rate_ok && d_ok).then_some(Pauses {
+        rate_per_min: p.rate_per_min,
+        min_s: p.duration_s[0],
+        max_s: p.duration_s[1],
+    })
+}
