@@ -112,3 +112,48 @@ fn bench_stats_without_scene_on_a_multi_scene_dataset_exits_2() {
     let e = stderr(&o);
     assert!(e.contains("pass --scene") && e.contains("hotel"), "{e}");
 }
+
+#[test]
+fn eth_at_its_true_rate_walks_at_a_walking_pace() {
+    // datasets/eth_true_rate (tools/eth_true_rate.py): the EWAP obsmat's own samples, every 6
+    // frames = 0.4 s, the same 360 people as eth_ucy's biwi_eth. Read at that rate the median
+    // speed is about 1.47 m/s (the obsmat velocity columns: 1.38 m/s mean), where the benchmark's
+    // file gives about 2.45 (caveat C1); the benchmark's eth is left as it is.
+    let ds = Dataset::open("eth_true_rate").unwrap();
+    assert_eq!(ds.scenes(), vec!["eth".to_string()]);
+    assert_eq!((ds.card.format.frame_step, ds.card.format.dt_s), (6, 0.4));
+    let input = load_stats_input(&ds, None, StatsPart::Auto).unwrap();
+    assert_eq!(input.part, StatsPart::Test);
+    assert_eq!(input.recordings.len(), 1);
+    let rec = &input.recordings[0];
+    assert_eq!((rec.rows.len(), rec.num_peds()), (8908, 360));
+    assert_eq!(rec.obstacles.len(), 3, "the eth walls come along");
+    let true_rate = crowd_stats(&input.recordings);
+    let fast = crowd_stats(
+        &load_stats_input(
+            &Dataset::open("eth_ucy").unwrap(),
+            Some("eth"),
+            StatsPart::Auto,
+        )
+        .unwrap()
+        .recordings,
+    );
+    let median =
+        |s: &crowdbench::data::stats::CrowdStats| s.get("speed_m_s").unwrap().summary.p50.unwrap();
+    println!(
+        "median speed: true rate {}, benchmark file {}",
+        median(&true_rate),
+        median(&fast)
+    );
+    assert!((1.4..1.55).contains(&median(&true_rate)));
+    assert!((2.3..2.6).contains(&median(&fast)));
+    // The CLI reads it by name, like eth_ucy.
+    let o = bench(&root(), &["stats", "--dataset", "eth_true_rate"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o)
+            .contains("biwi_eth_true_rate (8908 rows, 360 pedestrians, dt 0.4 s, frame step 6)"),
+        "{}",
+        stdout(&o)
+    );
+}
