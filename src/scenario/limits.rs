@@ -98,13 +98,26 @@ pub fn estimate(sc: &Scenario) -> Estimate {
         let group = f.groups.as_ref().map_or(1.0, |g| {
             1.0 + g.fraction * (0.5 * (g.min_size + g.max_size) as f64 - 1.0)
         });
-        // Each walker is present for its crossing, at most the whole run.
-        let stay_s = crossing_s(&f.origin, &f.destination, f.speed_mean_m_s).min(total_s);
+        // Each walker is present for its crossing, its stay at a dwell spot and its pauses
+        // (at their longest), at most the whole run.
+        let walk_s = crossing_s(&f.origin, &f.destination, f.speed_mean_m_s);
+        let dwell_s = f.dwell.as_ref().map_or(0.0, |d| d.fraction * d.max_s);
+        let pause_s = f
+            .pauses
+            .as_ref()
+            .map_or(0.0, |p| p.rate_per_min / 60.0 * walk_s * p.max_s);
+        let stay_s = (walk_s + dwell_s + pause_s).min(total_s);
         let arrivals = f.rate_per_min / 60.0 * total_s * group;
         initial += f.initial_count as f64;
         agent_steps += (arrivals + f.initial_count as f64) * stay_s / t.dt_s;
     }
-    let fields = sc.flows.len().max(1) as f64;
+    // One floor field per flow destination and per dwell spot.
+    let spots: usize = sc
+        .flows
+        .iter()
+        .map(|f| f.dwell.as_ref().map_or(0, |d| d.spots.len()))
+        .sum();
+    let fields = (sc.flows.len() + spots).max(1) as f64;
     // Raster: clearance and comfort (f32 each) plus, per flow's field, distance (f32) and
     // waypoint ([f32; 2]); index: one Vec per block; rows: a recorded sample is ~32 bytes.
     let cells = nx * ny;
