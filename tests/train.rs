@@ -12,7 +12,7 @@ use crowdbench::train::{Preset, TrainConfig, TrainError, TrainOptions, clip_glob
 
 use crate::model_util::synthetic_recording;
 
-fn tiny_config(model: ModelName) -> TrainConfig {
+pub fn tiny_config(model: ModelName) -> TrainConfig {
     let mut cfg = TrainConfig::preset(Preset::Quick, model).expect("learned");
     cfg.epochs = 2;
     cfg.train_windows_per_epoch = Some(12);
@@ -21,7 +21,7 @@ fn tiny_config(model: ModelName) -> TrainConfig {
     cfg
 }
 
-fn data() -> (Vec<Recording>, Vec<Recording>) {
+pub fn data() -> (Vec<Recording>, Vec<Recording>) {
     (
         vec![synthetic_recording("a_train", 10, 40, 1)],
         vec![synthetic_recording("a_val", 6, 30, 2)],

@@ -61,7 +61,7 @@ pub struct ForecasterConfig {
     pub attention: usize,
     /// Initial PReLU slope of the `multinode` aggregator (the paper: 0.2; burn's default 0.25).
     pub prelu_alpha: f64,
-    /// Seed of the weight initialisation.
+    /// Seed of the weight initialisation (and of the parameter ids, [`super::param_ids`]).
     pub seed: u64,
 }
 
@@ -103,7 +103,7 @@ impl ForecasterConfig {
         let node_embed = linear(&mut rng, 2, e, device);
         let node = LstmCell::new(&mut rng, e + self.aggregate_dim(), self.node_hidden, device);
         let head = linear(&mut rng, self.node_hidden, 5, device);
-        Forecaster {
+        let model = Forecaster {
             temporal_embed,
             temporal,
             spatial_embed,
@@ -116,7 +116,8 @@ impl ForecasterConfig {
             node_embed,
             node,
             head,
-        }
+        };
+        super::param_ids::seeded_ids(model, self.seed)
     }
 }
 

@@ -11,6 +11,7 @@ pub mod batch;
 pub mod forecaster;
 pub mod interaction;
 pub mod lstm;
+pub mod param_ids;
 pub mod predict;
 
 pub use forecaster::{Aggregator, Forecaster, ForecasterConfig};

@@ -22,8 +22,9 @@ pub struct Checkpoint {
     pub info: RunInfo,
     pub model: Forecaster,
     /// SHA-256 of the loaded weights' values, parameter by parameter in module order (the
-    /// `best` checkpoint, else `last`). Unlike the `.bpk` file's bytes, which hold a random id
-    /// per tensor, it is the same for the same weights.
+    /// `best` checkpoint, else `last`). Unlike the `.bpk` file's bytes, which also hold the
+    /// parameter ids (random in checkpoints written before ids came from the seed), it depends on
+    /// the values alone.
     pub weights_sha256: String,
 }
 
