@@ -4,6 +4,7 @@ mod checkpoint;
 mod ci;
 mod cli;
 mod cmd;
+mod cv_origin;
 mod data;
 mod eval;
 mod fuzz;

@@ -30,7 +30,7 @@ pub enum Command {
     Eval(eval::EvalArgs),
     /// Measure how well a dataset's obstacles fit its ground-truth tracks.
     Obstacles(obstacles::ObstaclesArgs),
-    /// Train a learned model (srnn, social_attention, hh, hho) on a scene's leave-one-out split.
+    /// Train a learned model (srnn, social_attention, hh, hho, hh_cv, hho_cv) on a scene's leave-one-out split.
     Train(train::TrainArgs),
     /// Train what is missing and write the paper's Table 1 for our runs (Markdown and JSON).
     Table(table::TableArgs),

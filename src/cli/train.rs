@@ -20,7 +20,8 @@ pub struct TrainArgs {
     /// The scene whose leave-one-out split to train on (its test part is never read).
     #[arg(long)]
     pub scene: String,
-    /// Learned model: srnn, social_attention, hh or hho.
+    /// Learned model: srnn, social_attention, hh, hho, or hh_cv / hho_cv (the head's mean measured
+    /// from the last displacement: untrained, constant velocity).
     #[arg(long, value_enum)]
     pub model: ModelName,
     /// Training preset.

@@ -12,7 +12,9 @@
 //! ```
 //!
 //! The head predicts the next displacement as a bivariate Gaussian: `μ` in metres per step,
-//! `σ = exp(·)`, `ρ = tanh(ρ̃)`. Training teacher-forces the ground truth (the usual
+//! `σ = exp(·)`, `ρ = tanh(ρ̃)`. With [`Head::CvOrigin`] the head's mean output is the change
+//! from the displacement fed at this frame, so `μ = disp + head`: a zero mean output continues at
+//! constant velocity. Training teacher-forces the ground truth (the usual
 //! S-RNN / Social-Attention practice); prediction rolls out 12 steps feeding back the mean or a
 //! sample ([`super::predict`]).
 
@@ -41,6 +43,27 @@ pub enum Aggregator {
     Multinode,
 }
 
+/// What the head's mean output is measured from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Head {
+    /// The paper's: the mean output is the next displacement itself.
+    #[default]
+    Displacement,
+    /// The mean output is the change from the displacement fed at this frame (the last observed
+    /// one, then the last predicted one), and the mean rows of the head start at zero: an
+    /// untrained model predicts constant velocity and training learns the correction.
+    CvOrigin,
+}
+
+impl Head {
+    /// Whether this is the paper's head (left out of `run.json`, so that configs written before
+    /// the field existed, and their cache keys, stay byte for byte the same).
+    pub fn is_displacement(&self) -> bool {
+        *self == Head::Displacement
+    }
+}
+
 /// The forecaster's hyper-parameters (saved beside every checkpoint).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -63,6 +86,9 @@ pub struct ForecasterConfig {
     pub prelu_alpha: f64,
     /// Seed of the weight initialisation (and of the parameter ids, [`super::param_ids`]).
     pub seed: u64,
+    /// What the head's mean is measured from (absent in older checkpoints: the paper's head).
+    #[serde(default, skip_serializing_if = "Head::is_displacement")]
+    pub head: Head,
 }
 
 impl ForecasterConfig {
@@ -102,7 +128,12 @@ impl ForecasterConfig {
             .then(|| PReluConfig::new().with_alpha(self.prelu_alpha).init(device));
         let node_embed = linear(&mut rng, 2, e, device);
         let node = LstmCell::new(&mut rng, e + self.aggregate_dim(), self.node_hidden, device);
-        let head = linear(&mut rng, self.node_hidden, 5, device);
+        let mut head = linear(&mut rng, self.node_hidden, 5, device);
+        if self.head == Head::CvOrigin {
+            // Drawn like the paper's head (so every other weight is the same), then the two mean
+            // outputs zeroed: the untrained model continues the fed displacement.
+            head = zero_mean_rows(head);
+        }
         let model = Forecaster {
             temporal_embed,
             temporal,
@@ -116,8 +147,30 @@ impl ForecasterConfig {
             node_embed,
             node,
             head,
+            cv_origin: self.head == Head::CvOrigin,
         };
         super::param_ids::seeded_ids(model, self.seed)
+    }
+}
+
+/// `head` (`[Hn] → [5]`) with the weights and biases of its two mean outputs set to zero.
+fn zero_mean_rows(head: Linear) -> Linear {
+    let mask = |t: Tensor<2>| {
+        let [rows, cols] = t.dims();
+        let m: Vec<f32> = (0..rows * cols)
+            .map(|k| if k % cols < 2 { 0.0 } else { 1.0 })
+            .collect();
+        let device = t.device();
+        t * Tensor::<2>::from_data(burn::tensor::TensorData::new(m, [rows, cols]), &device)
+    };
+    Linear {
+        weight: head.weight.map(mask),
+        bias: head.bias.map(|b| {
+            b.map(|t| {
+                let n = t.dims()[0];
+                mask(t.reshape([1, n])).reshape([n])
+            })
+        }),
     }
 }
 
@@ -137,6 +190,8 @@ pub struct Forecaster {
     pub node_embed: Linear,
     pub node: LstmCell,
     pub head: Linear,
+    /// [`Head::CvOrigin`]: the fed displacement is added to the head's mean output.
+    pub cv_origin: bool,
 }
 
 /// The recurrent state of a batch: `(h, c)` per edge and node LSTM.
@@ -217,7 +272,10 @@ impl Forecaster {
         let en = relu(self.node_embed.forward(x.node.clone()));
         let input = Tensor::cat(vec![en, agg.reshape([b * n, a])], 1);
         let (nh, nc) = self.node.forward(input, state.node.0, state.node.1);
-        let out = self.head.forward(nh.clone());
+        let mut out = self.head.forward(nh.clone());
+        if self.cv_origin {
+            out = cv_shift(out, x.disp.clone());
+        }
         (
             out,
             GraphState {
@@ -244,6 +302,13 @@ impl Forecaster {
         }
         Tensor::stack(outs, 0)
     }
+}
+
+/// The head output `[M, 5]` with the fed displacement `[M, 2]` added to its mean columns.
+fn cv_shift(out: Tensor<2>, disp: Tensor<2>) -> Tensor<2> {
+    let m = disp.dims()[0];
+    let zeros = Tensor::<2>::zeros([m, 3], &disp.device());
+    out + Tensor::cat(vec![disp, zeros], 1)
 }
 
 /// Mean negative log-likelihood of the bivariate Gaussian per (present agent, step).

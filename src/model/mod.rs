@@ -14,7 +14,7 @@ pub mod lstm;
 pub mod param_ids;
 pub mod predict;
 
-pub use forecaster::{Aggregator, Forecaster, ForecasterConfig};
+pub use forecaster::{Aggregator, Forecaster, ForecasterConfig, Head};
 
 /// Errors of the model layer.
 #[derive(Debug, thiserror::Error)]
@@ -73,6 +73,13 @@ pub enum ModelName {
     Hh,
     /// H-H-O: graph forecaster, multi-node attention with obstacle edges (the paper).
     Hho,
+    /// H-H with a constant-velocity origin: the head predicts the change from the last
+    /// displacement (untrained, it is CVM).
+    #[value(name = "hh_cv")]
+    HhCv,
+    /// H-H-O with a constant-velocity origin.
+    #[value(name = "hho_cv")]
+    HhoCv,
 }
 
 impl ModelName {
@@ -84,15 +91,30 @@ impl ModelName {
             ModelName::SocialAttention => "social_attention",
             ModelName::Hh => "hh",
             ModelName::Hho => "hho",
+            ModelName::HhCv => "hh_cv",
+            ModelName::HhoCv => "hho_cv",
         }
     }
 
-    /// Every model, in the table's order.
+    /// The models of `bench table` by default, in the table's order (the constant-velocity-origin
+    /// variants are opt-in, see [`ModelName::EVERY`]).
     pub const ALL: [ModelName; 6] = [
         ModelName::Srnn,
         ModelName::SocialAttention,
         ModelName::Hh,
         ModelName::Hho,
+        ModelName::Cvm,
+        ModelName::Linear,
+    ];
+
+    /// Every model `bench` knows.
+    pub const EVERY: [ModelName; 8] = [
+        ModelName::Srnn,
+        ModelName::SocialAttention,
+        ModelName::Hh,
+        ModelName::Hho,
+        ModelName::HhCv,
+        ModelName::HhoCv,
         ModelName::Cvm,
         ModelName::Linear,
     ];
@@ -104,7 +126,16 @@ impl ModelName {
             ModelName::Srnn => Some((Aggregator::Sum, false)),
             ModelName::SocialAttention => Some((Aggregator::Dot, false)),
             ModelName::Hh => Some((Aggregator::Multinode, false)),
-            ModelName::Hho => Some((Aggregator::Multinode, true)),
+            ModelName::Hho | ModelName::HhoCv => Some((Aggregator::Multinode, true)),
+            ModelName::HhCv => Some((Aggregator::Multinode, false)),
+        }
+    }
+
+    /// What a learned model's head mean is measured from.
+    pub fn head(self) -> Head {
+        match self {
+            ModelName::HhCv | ModelName::HhoCv => Head::CvOrigin,
+            _ => Head::Displacement,
         }
     }
 

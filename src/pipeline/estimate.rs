@@ -15,7 +15,7 @@ fn windows_per_s(model: ModelName, preset: Preset) -> f64 {
     let base = match model {
         ModelName::Srnn => 33.0,
         ModelName::SocialAttention => 30.0,
-        ModelName::Hh => 25.0,
+        ModelName::Hh | ModelName::HhCv => 25.0,
         _ => 23.0,
     };
     match preset {

@@ -88,6 +88,7 @@ impl TrainConfig {
             attention: embed,
             prelu_alpha: 0.2,
             seed: 42,
+            head: model.head(),
         };
         let base = |forecaster: ForecasterConfig| TrainConfig {
             preset,

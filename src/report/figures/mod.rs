@@ -114,6 +114,8 @@ pub fn model_color(model: &str) -> RGBColor {
     match model {
         "hh" => RGBColor(31, 119, 180),
         "hho" => RGBColor(214, 39, 40),
+        "hh_cv" => RGBColor(174, 199, 232),
+        "hho_cv" => RGBColor(255, 152, 150),
         "srnn" => RGBColor(148, 103, 189),
         "social_attention" => RGBColor(140, 86, 75),
         "cvm" => RGBColor(127, 127, 127),

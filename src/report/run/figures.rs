@@ -278,7 +278,7 @@ fn metrics_figure(dir: &Path, report: &RunReport) -> Result<FigureFile, ReportEr
     let models: Vec<String> = report.provenance.models.clone();
     // Each learned model trained on the side it is tested on; baselines as they are.
     let native = |m: &str, test: Side| {
-        let trained = ModelName::ALL
+        let trained = ModelName::EVERY
             .iter()
             .find(|x| x.name() == m)
             .filter(|x| x.is_learned())
