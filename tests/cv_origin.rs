@@ -5,9 +5,10 @@
 use crowdbench::data::{Protocol, windows_of};
 use crowdbench::model::predict::{PredictConfig, predict};
 use crowdbench::model::{ForecasterConfig, Head, ModelName, backend, predict_baseline};
-use crowdbench::train::{Preset, TrainConfig};
+use crowdbench::train::{Preset, TrainConfig, TrainOptions, train};
 
 use crate::model_util::synthetic_recording;
+use crate::train::{data, tiny_config};
 
 /// The largest distance between a freshly initialised `model`'s mean rollout and CVM's, over
 /// every agent and predicted step of a small synthetic scene (metres).
@@ -84,4 +85,18 @@ fn bench_knows_the_cv_origin_models_by_name() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("`hho_cv` is a learned model"), "{err}");
+}
+
+#[test]
+fn a_cv_origin_model_trains_and_its_run_loads() {
+    let (tr, va) = data();
+    let cfg = tiny_config(ModelName::HhoCv);
+    let dir = tempfile::tempdir().expect("tempdir");
+    let run = dir.path().join("run");
+    let out = train(&cfg, &tr, &va, &run, &TrainOptions::default()).expect("trains");
+    assert_eq!(out.state.epochs_done, cfg.epochs);
+    assert!(out.state.history.iter().all(|h| h.train_nll.is_finite()));
+    let (info, m) = crowdbench::train::open_run(&run, &backend::device()).expect("open");
+    assert_eq!(info.config.forecaster.head, Head::CvOrigin);
+    assert!(m.cv_origin);
 }

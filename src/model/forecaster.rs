@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 use super::backend::Device;
 use super::batch::{Batch, Dims, StepTensors};
 use super::interaction;
-use super::lstm::{LstmCell, linear};
+use super::lstm::{LstmCell, linear, linear_zeroed_outputs};
 
 /// How a node combines its edges' hidden states.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -128,12 +128,12 @@ impl ForecasterConfig {
             .then(|| PReluConfig::new().with_alpha(self.prelu_alpha).init(device));
         let node_embed = linear(&mut rng, 2, e, device);
         let node = LstmCell::new(&mut rng, e + self.aggregate_dim(), self.node_hidden, device);
-        let mut head = linear(&mut rng, self.node_hidden, 5, device);
-        if self.head == Head::CvOrigin {
-            // Drawn like the paper's head (so every other weight is the same), then the two mean
-            // outputs zeroed: the untrained model continues the fed displacement.
-            head = zero_mean_rows(head);
-        }
+        // The CV origin draws the head like the paper's (so every weight is the same), then zeroes
+        // the two mean outputs: the untrained model continues the fed displacement.
+        let head = match self.head {
+            Head::Displacement => linear(&mut rng, self.node_hidden, 5, device),
+            Head::CvOrigin => linear_zeroed_outputs(&mut rng, self.node_hidden, 5, 2, device),
+        };
         let model = Forecaster {
             temporal_embed,
             temporal,
@@ -150,27 +150,6 @@ impl ForecasterConfig {
             cv_origin: self.head == Head::CvOrigin,
         };
         super::param_ids::seeded_ids(model, self.seed)
-    }
-}
-
-/// `head` (`[Hn] → [5]`) with the weights and biases of its two mean outputs set to zero.
-fn zero_mean_rows(head: Linear) -> Linear {
-    let mask = |t: Tensor<2>| {
-        let [rows, cols] = t.dims();
-        let m: Vec<f32> = (0..rows * cols)
-            .map(|k| if k % cols < 2 { 0.0 } else { 1.0 })
-            .collect();
-        let device = t.device();
-        t * Tensor::<2>::from_data(burn::tensor::TensorData::new(m, [rows, cols]), &device)
-    };
-    Linear {
-        weight: head.weight.map(mask),
-        bias: head.bias.map(|b| {
-            b.map(|t| {
-                let n = t.dims()[0];
-                mask(t.reshape([1, n])).reshape([n])
-            })
-        }),
     }
 }
 

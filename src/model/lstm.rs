@@ -32,12 +32,39 @@ pub fn linear_bound(
     bound: f32,
     device: &Device,
 ) -> Linear {
+    let (w, b) = draw(rng, d_in, d_out, bound);
+    linear_from(&w, &b, d_in, d_out, device)
+}
+
+/// Weights `[d_in, d_out]` row-major and bias, uniform in `±bound`.
+fn draw(rng: &mut ChaCha8Rng, d_in: usize, d_out: usize, bound: f32) -> (Vec<f32>, Vec<f32>) {
     let w: Vec<f32> = (0..d_in * d_out)
         .map(|_| rng.random_range(-bound..=bound))
         .collect();
     let b: Vec<f32> = (0..d_out)
         .map(|_| rng.random_range(-bound..=bound))
         .collect();
+    (w, b)
+}
+
+/// As [`linear`], then the weights and biases of the first `zeroed` outputs set to zero: the
+/// same draws (so every later layer gets the same weights as with [`linear`]), and the values
+/// built into fresh tensors so that they stay leaves of the autodiff graph.
+pub fn linear_zeroed_outputs(
+    rng: &mut ChaCha8Rng,
+    d_in: usize,
+    d_out: usize,
+    zeroed: usize,
+    device: &Device,
+) -> Linear {
+    let bound = 1.0 / (d_in.max(1) as f32).sqrt();
+    let (mut w, mut b) = draw(rng, d_in, d_out, bound);
+    for (k, x) in w.iter_mut().enumerate() {
+        if k % d_out < zeroed {
+            *x = 0.0;
+        }
+    }
+    b[..zeroed.min(d_out)].fill(0.0);
     linear_from(&w, &b, d_in, d_out, device)
 }
 
