@@ -1,8 +1,10 @@
 //! The integration tests, one module per pipeline stage (ripgrep's layout).
 
+mod checkpoint;
 mod ci;
 mod cli;
 mod cmd;
+mod cv_origin;
 mod data;
 mod eval;
 mod fuzz;
