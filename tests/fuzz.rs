@@ -191,6 +191,13 @@ fn scenario_edit() -> impl Strategy<Value = (&'static str, serde_json::Value)> {
     (prop::sample::select(paths), sized)
 }
 
+/// The shipped hotel_like scenario, read once.
+static HOTEL_LIKE: std::sync::LazyLock<serde_json::Value> = std::sync::LazyLock::new(|| {
+    let text = std::fs::read_to_string(crate::util::root().join("scenarios/hotel_like.json"))
+        .expect("scenarios/hotel_like.json");
+    serde_json::from_str(&text).expect("valid JSON")
+});
+
 /// Sets `path` (a JSON pointer) in `doc`, creating objects on the way where the parent is one.
 fn set(doc: &mut serde_json::Value, path: &str, v: serde_json::Value) {
     let (parent, key) = path.rsplit_once('/').unwrap();
@@ -226,8 +233,7 @@ proptest! {
     #[test]
     fn scenarios_validate_cleanly_or_round_trip(edits in prop::collection::vec(scenario_edit(), 1..4), cut in 0usize..3000) {
         use crowdbench::scenario::{ScenarioSpec, parse_scenario};
-        let base = std::fs::read_to_string(crate::util::root().join("scenarios/hotel_like.json")).unwrap();
-        let mut doc: serde_json::Value = serde_json::from_str(&base).unwrap();
+        let mut doc: serde_json::Value = HOTEL_LIKE.clone();
         for (path, v) in edits {
             set(&mut doc, path, v);
         }

@@ -231,7 +231,8 @@ pub fn resolve(run: &Path, name: &str) -> Option<PathBuf> {
     (d.join("model.bpk").is_file() && d.join("state.json").is_file()).then_some(d)
 }
 
-/// Loads a checkpoint's weights into a model built from `config`.
+/// Loads a checkpoint's weights into a model built from `config` (no digest check: callers
+/// that read a run, [`open_run`] and resume, [`verify`] it first).
 pub fn load_model(
     dir: &Path,
     config: &TrainConfig,
@@ -243,7 +244,6 @@ pub fn load_model(
             path: dir.display().to_string(),
         });
     }
-    verify(dir, config, false)?;
     config
         .forecaster
         .init(device)
@@ -272,6 +272,7 @@ pub fn open_run(run: &Path, device: &Device) -> Result<(RunInfo, Forecaster), Tr
         .ok_or_else(|| TrainError::NoCheckpoint {
             path: run.display().to_string(),
         })?;
+    verify(&dir, &info.config, false)?;
     let model = load_model(&dir, &info.config, device)?;
     Ok((info, model))
 }
