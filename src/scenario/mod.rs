@@ -8,7 +8,6 @@
 pub mod limits;
 pub mod spec;
 mod validate;
-mod validate_stops;
 
 use std::path::{Path, PathBuf};
 

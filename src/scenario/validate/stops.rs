@@ -1,11 +1,11 @@
 //! The stopping behaviour of a flow (`dwell`, `pauses`), validated like the rest of the file:
 //! every problem pushed with its field path, the value and what was expected.
 
-use super::spec::{DwellSpec, PauseSpec, RegionSpec};
-use super::validate::{Ctx, region};
-use super::{Dwell, Pauses, Rect};
+use super::ctx::{Ctx, region};
 use crate::error::num;
 use crate::geometry::Obstacle;
+use crate::scenario::spec::{DwellSpec, PauseSpec, RegionSpec};
+use crate::scenario::{Dwell, Pauses, Rect};
 
 /// `[min, max]` durations in seconds with 0 < min ≤ max ≤ 3600.
 fn durations(c: &mut Ctx, at: &str, d: [f64; 2]) -> bool {
@@ -77,7 +77,7 @@ pub(super) fn dwell(
             door: None,
         };
         match region(c, &at, &spec, bounds, obstacles, obstacles_ok, radius) {
-            Some(super::Region::Rect(r)) => spots.push(r),
+            Some(crate::scenario::Region::Rect(r)) => spots.push(r),
             _ => ok = false,
         }
     }
