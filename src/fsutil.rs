@@ -29,6 +29,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// Removes the `.NAME.PID.tmp` files [`write_atomic`] left in `dir` in a killed process
+/// whose pid is dead.
+pub fn clean_dead_temp_files(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(stem) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else {
+            continue;
+        };
+        let Some(pid) = stem.rsplit('.').next().and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        if pid != std::process::id() && !pid_alive(pid) && e.path().is_file() {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
 /// Whether process `pid` is alive (Linux: `/proc/<pid>`; elsewhere assumed alive, so nothing
 /// of a live writer is ever touched).
 pub fn pid_alive(pid: u32) -> bool {

@@ -28,6 +28,7 @@ use sha2::{Digest, Sha256};
 use super::TrainError;
 use super::config::TrainConfig;
 use crate::data::Recording;
+use crate::data::ethucy::sha256_hex;
 use crate::model::Forecaster;
 use crate::model::backend::Device;
 
@@ -96,22 +97,14 @@ pub struct CheckpointDigest {
     pub config_sha256: String,
 }
 
-/// SHA-256 (hex) of `bytes`.
-fn sha256(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
-
 /// SHA-256 of a file's bytes.
 fn file_sha256(path: &Path) -> Result<String, TrainError> {
-    Ok(sha256(&std::fs::read(path).map_err(io(path))?))
+    Ok(sha256_hex(&std::fs::read(path).map_err(io(path))?))
 }
 
 /// SHA-256 of a config's JSON.
 pub fn config_sha256(config: &TrainConfig) -> String {
-    sha256(serde_json::to_string(config).unwrap_or_default().as_bytes())
+    sha256_hex(serde_json::to_string(config).unwrap_or_default().as_bytes())
 }
 
 fn corrupt(path: &Path, message: impl Into<String>) -> TrainError {

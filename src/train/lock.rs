@@ -44,26 +44,6 @@ pub fn lock_run(run: &Path) -> Result<File, TrainError> {
     f.set_len(0).map_err(io(&lp))?;
     f.rewind().map_err(io(&lp))?;
     writeln!(f, "{}", std::process::id()).map_err(io(&lp))?;
-    clean_dead_temp_files(run);
+    crate::fsutil::clean_dead_temp_files(run);
     Ok(f)
-}
-
-/// Removes `.NAME.PID.tmp` files (left by [`crate::fsutil::write_atomic`] in a killed process)
-/// whose pid is dead.
-fn clean_dead_temp_files(dir: &Path) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        let Some(stem) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".tmp")) else {
-            continue;
-        };
-        let Some(pid) = stem.rsplit('.').next().and_then(|p| p.parse::<u32>().ok()) else {
-            continue;
-        };
-        if pid != std::process::id() && !crate::fsutil::pid_alive(pid) && e.path().is_file() {
-            let _ = std::fs::remove_file(e.path());
-        }
-    }
 }
