@@ -100,3 +100,49 @@ fn a_cv_origin_model_trains_and_its_run_loads() {
     assert_eq!(info.config.forecaster.head, Head::CvOrigin);
     assert!(m.cv_origin);
 }
+
+/// Per step `k`, the mean over every agent and sample of the squared distance between a sampled
+/// rollout of a freshly initialised `model` and CVM.
+fn sampled_spread_by_step(model: ModelName) -> Vec<f64> {
+    let dev = backend::device();
+    let p = Protocol::default();
+    let recs = vec![synthetic_recording("cv", 8, 40, 5)];
+    let windows = windows_of(&recs, &p);
+    let cfg = TrainConfig::preset(Preset::Quick, model).expect("learned");
+    let fm = cfg.forecaster.init(&dev);
+    let pc = PredictConfig {
+        samples: 20,
+        best_of: 20,
+        threads: 1,
+        ..PredictConfig::default()
+    };
+    let learned = predict(&fm, &cfg.forecaster, &recs, &windows, &p, &pc, &dev).expect("predict");
+    let cvm = predict_baseline(ModelName::Cvm, &recs, &windows, &p).expect("cvm");
+    let mut sum = vec![0.0; p.pred];
+    let mut count = 0usize;
+    for (l, c) in learned.windows.iter().zip(&cvm) {
+        let samples = l.samples.as_ref().expect("samples");
+        for (agent, ca) in samples.iter().zip(&c.mean) {
+            for s in agent {
+                for (k, (x, y)) in s.iter().zip(ca).enumerate() {
+                    sum[k] += (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2);
+                }
+                count += 1;
+            }
+        }
+    }
+    sum.iter().map(|s| s / count as f64).collect()
+}
+
+#[test]
+fn sampling_noise_of_a_cv_origin_head_is_integrated_once() {
+    // Untrained, the head's mean output is zero, so every step's mean is the last observed
+    // displacement and a sampled rollout is CVM plus a sum of independent draws: the spread
+    // after 12 steps is about 12 times the first step's (if the sampled displacement were the
+    // origin of the next mean, the velocity would random-walk: about 650 times).
+    for m in [ModelName::HhCv, ModelName::HhoCv] {
+        let spread = sampled_spread_by_step(m);
+        let ratio = spread[11] / spread[0];
+        assert!(ratio > 3.0 && ratio < 40.0, "{}: ratio {ratio}", m.name());
+    }
+}

@@ -5,7 +5,13 @@
 //! - sampled: a displacement drawn from the predicted bivariate Gaussian is fed back (a seeded
 //!   ChaCha RNG per batch, so the same seed gives the same samples whatever the thread count).
 //!   `samples` rollouts per agent (30 for the paper's protocol: the mean ADE/FDE over the 30);
-//!   the first `best_of` of them (20) are the best-of-K samples.
+//!   the first `best_of` of them (20) are the best-of-K samples. For a CV-origin head
+//!   ([`super::forecaster::Head::CvOrigin`]) the origin of the next step's mean is the previous
+//!   step's *mean* displacement, not the sampled one: feeding the sample there would integrate
+//!   the sampling noise twice (the velocity would random-walk, and the paper-protocol ADE of an
+//!   hho_cv trained at `quick` was 12.7 m). The sampled position still enters the model's inputs.
+//!   Under scheduled sampling (`feed_predicted` 1) this is exactly what training saw: there the
+//!   fed displacement is the model's own mean.
 //!
 //! Batches run side by side on worker threads ([`PredictConfig::threads`]).
 //!
@@ -172,6 +178,11 @@ pub fn continue_rollout(
         .iter()
         .map(|w| vec![Vec::with_capacity(protocol.pred); w.agents()])
         .collect();
+    // CV-origin heads under sampling: what to add to the next raw mean so that its origin is
+    // the previous mean displacement rather than the sampled one (zero otherwise).
+    let shift_origin = model.cv_origin && feed == Feed::Sample;
+    let mut origin_fix: Vec<Vec<[f64; 2]>> =
+        windows.iter().map(|w| vec![[0.0; 2]; w.agents()]).collect();
     for k in 0..protocol.pred {
         let Some(o) = out.take() else { break };
         let v: Vec<f32> = o
@@ -182,6 +193,8 @@ pub fn continue_rollout(
             for i in 0..w.agents() {
                 let r = (bi * dims.n + i) * 5;
                 let [mx, my, sx, sy, rho] = gaussian_params(&v[r..r + 5]);
+                let [fx, fy] = origin_fix[bi][i];
+                let (mx, my) = (mx + fx, my + fy);
                 let d = match feed {
                     Feed::Mean => [mx, my],
                     Feed::Sample => {
@@ -193,6 +206,9 @@ pub fn continue_rollout(
                         ]
                     }
                 };
+                if shift_origin {
+                    origin_fix[bi][i] = [mx - d[0], my - d[1]];
+                }
                 next[bi][i] = [cur[bi][i][0] + d[0], cur[bi][i][1] + d[1]];
                 result[bi][i].push(next[bi][i]);
             }
