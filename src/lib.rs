@@ -9,10 +9,12 @@
 //! Window[] (train/val) ─train (teacher-forced NLL, Adam; burn)─► checkpoint directory
 //! Window[] ─model (cvm | linear | srnn | social_attention | hh | hho)─► WindowPrediction (plain arrays)
 //! Window[] + WindowPrediction[] ─eval─► ScoreRow (ADE/FDE, Trajnet++ collisions, obstacles)
+//! real Recording[] ─calibrate (measure, then fit by simulating)─► ScenarioSpec (scenarios/calibrated/)
 //! ```
 //!
 //! `geometry` holds the obstacle shapes (parry2d) every stage shares.
 
+pub mod calibrate;
 pub mod cli;
 pub mod data;
 pub mod error;

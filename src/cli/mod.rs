@@ -1,5 +1,6 @@
 //! The subcommands of `bench`, one file each. `anyhow` lives only here.
 
+pub mod calibrate;
 pub mod ci;
 pub mod eval;
 pub mod obstacles;
@@ -47,6 +48,8 @@ pub enum Command {
     Validate(validate::ValidateArgs),
     /// Crowd statistics of a dataset scene, or two side by side with their distances.
     Stats(stats::StatsArgs),
+    /// Fit a scenario to a real scene (flows, speeds, stops, noise) and write it.
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 /// Runs a parsed command line.
@@ -62,6 +65,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(a) => simulate::run(a),
         Command::Validate(a) => validate::run(a),
         Command::Stats(a) => stats::run(a),
+        Command::Calibrate(a) => calibrate::run(a),
     }
 }
 
@@ -74,6 +78,8 @@ pub fn exit_code(err: &anyhow::Error) -> u8 {
             || c.is::<crate::error::InvalidFile>()
             || c.is::<crate::scenario::ScenarioError>()
             || c.is::<UsageError>()
+            || c.downcast_ref::<crate::calibrate::CalibrateError>()
+                .is_some_and(crate::calibrate::CalibrateError::is_bad_input)
             || c.downcast_ref::<crate::model::ModelError>()
                 .is_some_and(crate::model::ModelError::is_bad_input)
             || c.downcast_ref::<crate::pipeline::PipelineError>()

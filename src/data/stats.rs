@@ -120,18 +120,21 @@ fn nearest_neighbours(rec: &Recording) -> BTreeMap<(i64, i64), f64> {
 }
 
 /// People per frame over every frame of the recording's span on its frame step (frames with
-/// nobody in view count 0).
+/// nobody in view count 0). Every annotated frame counts with its people, and a gap between two
+/// annotated frames adds one empty frame per whole frame step missing; so a recording whose
+/// frames change phase after a gap (the true-rate ETH file: frames ≡ 0, 3 and 5 mod 6 in
+/// different stretches) is counted whole, not only the frames on the first frame's grid.
 fn people_per_frame(rec: &Recording, out: &mut Vec<f64>) {
-    let ranges = rec.frame_ranges();
-    let (Some(first), Some(last)) = (ranges.first(), ranges.last()) else {
-        return;
-    };
     let step = rec.frame_step.max(1);
-    let counts: BTreeMap<i64, usize> = ranges.iter().map(|(f, r)| (*f, r.len())).collect();
-    let mut f = first.0;
-    while f <= last.0 {
-        out.push(counts.get(&f).copied().unwrap_or(0) as f64);
-        f += step;
+    let mut prev: Option<i64> = None;
+    for (f, r) in rec.frame_ranges() {
+        if let Some(p) = prev {
+            for _ in 1..(f - p) / step {
+                out.push(0.0);
+            }
+        }
+        out.push(r.len() as f64);
+        prev = Some(f);
     }
 }
 
@@ -457,6 +460,20 @@ mod tests {
         let st = crowd_stats(&[rec(rows, 0.4)]);
         let p = st.get("people_per_frame").unwrap();
         assert_eq!(p.sorted, vec![0.0, 0.0, 1.0, 1.0]);
+    }
+
+    #[test]
+    fn frames_that_change_phase_after_a_gap_are_all_counted() {
+        // Frames 0, 10, then (after a gap of 3 steps) 43, 53: two people each; the gap holds
+        // two empty frames (20, 30 on the old grid). Counting only the grid of frame 0 would
+        // see 43 and 53 as empty.
+        let rows: Vec<_> = [0, 10, 43, 53]
+            .iter()
+            .flat_map(|&f| [row(f, 1, 0.0, 0.0), row(f, 2, 5.0, 0.0)])
+            .collect();
+        let st = crowd_stats(&[rec(rows, 0.4)]);
+        let p = st.get("people_per_frame").unwrap();
+        assert_eq!(p.sorted, vec![0.0, 0.0, 2.0, 2.0, 2.0, 2.0]);
     }
 
     #[test]

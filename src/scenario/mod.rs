@@ -188,6 +188,8 @@ pub struct Timing {
     /// Simulation steps per recorded sample (`record_step_s / dt_s`, a whole number).
     pub steps_per_record: u32,
     pub stuck_after_s: f64,
+    /// Standard deviation of the annotation noise on written walking positions, m.
+    pub position_noise_m: f64,
 }
 
 /// Fractions of the recorded time per split part; they sum to 1.

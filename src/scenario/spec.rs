@@ -230,6 +230,11 @@ pub struct SimulationSpec {
     /// A pedestrian who has moved less than 0.5 m in this long is counted as stuck, s [20].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stuck_after_s: Option<f64>,
+    /// Annotation noise: a normal error of this standard deviation per coordinate is added to
+    /// every written position of a walking pedestrian (not of someone standing, whose annotated
+    /// position stays put in the real data; not to the simulated state), m [0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_noise_m: Option<f64>,
 }
 
 /// Split fractions of the recorded time.

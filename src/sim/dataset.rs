@@ -129,6 +129,11 @@ pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> 
     ));
     let t = &sc.timing;
     let f = &sc.social_force;
+    let mut simulation = json!({"dt_s": t.dt_s, "warmup_s": t.warmup_s, "duration_s": t.duration_s, "record_step_s": t.record_step_s, "stuck_after_s": t.stuck_after_s});
+    // Written only when set, so the cards of scenarios without noise keep their bytes.
+    if t.position_noise_m > 0.0 {
+        simulation["position_noise_m"] = json!(t.position_noise_m);
+    }
     let card = json!({
         "name": name,
         "description": sc.description,
@@ -157,7 +162,7 @@ pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> 
             "scenario_file": sc.path.file_name().map(|n| n.to_string_lossy().into_owned()),
             "scenario_sha256": sc.sha256,
             "seed": sc.seed,
-            "simulation": {"dt_s": t.dt_s, "warmup_s": t.warmup_s, "duration_s": t.duration_s, "record_step_s": t.record_step_s, "stuck_after_s": t.stuck_after_s},
+            "simulation": simulation,
             "social_force": {
                 "tau_s": f.tau_s, "v_max_factor": f.v_max_factor, "ped_v0_m2_s2": f.ped_v0_m2_s2,
                 "ped_sigma_m": f.ped_sigma_m, "ped_step_s": f.ped_step_s,

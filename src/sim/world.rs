@@ -10,7 +10,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Exp, Normal};
+use rand_distr::{Distribution, Exp, Normal, StandardNormal};
 use rapier2d::prelude::{
     ColliderBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle, Vector as RVec,
 };
@@ -406,6 +406,8 @@ pub struct Simulation<'a> {
     agents: Vec<Agent>,
     flows: Vec<FlowState>,
     rng: ChaCha8Rng,
+    /// The annotation noise's own stream ([`Simulation::record`]).
+    noise_rng: ChaCha8Rng,
     next_id: i64,
     next_group: u32,
     step: u64,
@@ -484,6 +486,7 @@ impl<'a> Simulation<'a> {
             agents: Vec::new(),
             flows,
             rng: ChaCha8Rng::seed_from_u64(sc.seed),
+            noise_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x006e_6f69_7365),
             next_id: 1,
             next_group: 1,
             step: 0,
@@ -745,14 +748,26 @@ impl<'a> Simulation<'a> {
     }
 
     /// Records the current positions as frame `sample · 10`.
+    ///
+    /// Walking agents' positions get the scenario's annotation noise, drawn from a stream of
+    /// their own so the simulated motion is the same with or without it.
     fn record(&mut self, sample: i64) {
+        let sigma = self.sc.timing.position_noise_m;
         for a in &self.agents {
             let round = |x: f64| (x * 1e4).round() / 1e4;
+            let mut p = a.state.pos;
+            if sigma > 0.0 && a.state.field.is_some() {
+                let z: [f64; 2] = [
+                    StandardNormal.sample(&mut self.noise_rng),
+                    StandardNormal.sample(&mut self.noise_rng),
+                ];
+                p = [p[0] + sigma * z[0], p[1] + sigma * z[1]];
+            }
             self.rows.push(Row {
                 frame: sample * 10,
                 ped: a.state.id,
-                x: round(a.state.pos[0]),
-                y: round(a.state.pos[1]),
+                x: round(p[0]),
+                y: round(p[1]),
             });
         }
     }

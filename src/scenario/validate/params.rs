@@ -137,6 +137,13 @@ pub fn timing(c: &mut Ctx, s: &ScenarioSpec) -> Timing {
         pos,
         "a time in seconds > 0",
     );
+    let noise = c.num(
+        "simulation.position_noise_m",
+        t.position_noise_m,
+        0.0,
+        |x| (0.0..=0.5).contains(&x),
+        "a standard deviation in metres, 0 ≤ σ ≤ 0.5",
+    );
     let ratio = record / dt;
     let steps_per_record = ratio.round();
     if dt > 0.0
@@ -163,6 +170,7 @@ pub fn timing(c: &mut Ctx, s: &ScenarioSpec) -> Timing {
         record_step_s: record,
         steps_per_record: steps_per_record as u32,
         stuck_after_s: stuck,
+        position_noise_m: noise,
     }
 }
 

@@ -1,0 +1,548 @@
+//! Calibration (stage: real `Recording[]` → [`ScenarioSpec`]): a scenario fitted to a real
+//! scene, so that its synthetic crowd has the real one's flows, speeds, stops and noise.
+//!
+//! What is read from the real tracks ([`measure`], rules in [`tracks`] and [`regions`]):
+//!
+//! - the **view**: the box of every annotated position; the scenario's bounds;
+//! - **flows**: walkers' first and last positions clustered into entry/exit regions (people
+//!   appear and vanish where the camera's view and the scene let them); one flow per
+//!   (entry, exit) pair with at least [`MIN_FLOW_TRACKS`] tracks and [`MIN_FLOW_SHARE`] of the
+//!   walkers, its Poisson rate from its arrivals over the recording's length (a walking group
+//!   is one arrival);
+//! - **desired speeds** per flow: mean and spread of the tracks' median walking speeds;
+//! - **walking groups**: companions (side by side for at least 5 samples);
+//! - **waiting**: stops of walkers (speed under the standing threshold for 2 steps or more):
+//!   those of [`tracks::DWELL_FROM_S`] or longer become dwells at the clustered stop places
+//!   (share of arrivals, duration range), shorter ones stop-and-go pauses (rate per minute of
+//!   walking); people who barely move in their whole track become standing groups at their
+//!   places, as many as stand there on average;
+//! - **annotation noise** ([`tracks::annotation_noise_m`]).
+//!
+//! Three factors are then **fitted** ([`fit`]): the scenario is simulated, and the desired
+//! speeds are scaled by real / synthetic median walking speed, the arrival rates by real /
+//! synthetic walkers in view, the dwelling share by real / synthetic standing share, for a few
+//! rounds (avoidance and crowding slow walkers below their desired speed, so the measured
+//! figures alone miss); the round that came closest is written.
+//! Nothing is tuned on a train/val/test split: calibration reads the whole recording of the
+//! scene, which is what `bench stats` compares against.
+
+pub mod fit;
+pub mod regions;
+pub mod tracks;
+
+pub use fit::CalibrateError;
+
+use serde::Serialize;
+
+use crate::data::Recording;
+use crate::data::stats::{CrowdStats, STANDING_BELOW_M_S, crowd_stats, quantile_sorted};
+use crate::geometry::{ObstacleSpec, Point};
+use crate::scenario::spec::{
+    BoundsSpec, DwellSpec, FlowSpec, GroupSpec, PauseSpec, RegionSpec, ScenarioSpec,
+    SimulationSpec, SpeedSpec, StandingGroupSpec,
+};
+use regions::{cluster, nearest, rect_of};
+use tracks::{DWELL_FROM_S, Stop, Track, companion_groups, stops_of, tracks_of, walking_speed};
+
+/// A flow needs at least this many tracks …
+pub const MIN_FLOW_TRACKS: usize = 3;
+/// … and this share of all walkers.
+pub const MIN_FLOW_SHARE: f64 = 0.02;
+/// Margin of the bounds around the annotated positions, m.
+pub const VIEW_MARGIN_M: f64 = 0.5;
+/// Leader radius of the entry/exit clustering, as a share of the view's shorter side (at
+/// least 2 m): about a third of the way across, so the two ends of a street or the sides of a
+/// plaza come out as separate regions and one edge is not cut into many small ones.
+pub const ENDS_RADIUS_SHARE: f64 = 0.3;
+/// Annotation noise is written only from this estimate up, m: below it the estimator does not
+/// tell noise from the smooth curvature of walking (UCY's spline-smoothed tracks give 8–11 mm,
+/// BIWI's hand-clicked ones 29–47 mm).
+pub const NOISE_FROM_M: f64 = 0.02;
+/// Smallest side of an entry/exit region, m.
+pub const REGION_MIN_SIDE_M: f64 = 1.0;
+
+/// What calibration read from one flow's tracks.
+#[derive(Debug, Clone, Serialize)]
+pub struct MeasuredFlow {
+    pub origin: [f64; 4],
+    pub destination: [f64; 4],
+    pub tracks: usize,
+    /// Arrivals (a walking group counts once).
+    pub arrivals: usize,
+    /// Arrivals per minute, scaled for the walkers of no kept flow (see [`measure`]).
+    pub rate_per_min: f64,
+    pub speed_mean_m_s: f64,
+    pub speed_std_m_s: f64,
+    /// Share of arrivals that are groups, and the largest group.
+    pub group_fraction: f64,
+    pub group_max: u32,
+    /// Share of tracks with a dwell, their places and [p10, p90] durations.
+    pub dwell_fraction: f64,
+    pub dwell_spots: Vec<Point>,
+    pub dwell_s: [f64; 2],
+    /// Short stops per minute of walking, and their [p10, p90] durations.
+    pub pause_rate_per_min: f64,
+    pub pause_s: [f64; 2],
+}
+
+/// Everything calibration read from a real scene.
+#[derive(Debug, Clone, Serialize)]
+pub struct Measured {
+    pub view: [f64; 4],
+    pub recorded_s: f64,
+    pub tracks: usize,
+    pub walkers: usize,
+    pub standers: usize,
+    /// Walkers of no kept flow (entry and exit in the same region, or a rare pair).
+    pub walkers_left_out: usize,
+    pub flows: Vec<MeasuredFlow>,
+    /// Standing places and how many stand there on average.
+    pub standing: Vec<(Point, u32)>,
+    pub noise_m: f64,
+    pub noise_samples: usize,
+}
+
+/// One round of the fit: the factors it simulated with and what came out.
+#[derive(Debug, Clone, Serialize)]
+pub struct FitRound {
+    pub speed_scale: f64,
+    pub rate_scale: f64,
+    pub dwell_scale: f64,
+    pub got: Targets,
+    /// Sum of |ln(synthetic / real)| over the three figures; the written scenario is the
+    /// round with the smallest.
+    pub miss: f64,
+}
+
+/// The three figures the fit matches.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Targets {
+    /// Median of the speed samples of at least [`tracks::WALKING_ABOVE_M_S`], m/s.
+    pub walking_p50_m_s: f64,
+    /// Share of speed samples under the standing speed.
+    pub standing_share: f64,
+    /// Mean people per frame.
+    pub people_per_frame: f64,
+}
+
+/// A calibrated scenario with its evidence.
+#[derive(Debug, Clone, Serialize)]
+pub struct Calibration {
+    pub spec: ScenarioSpec,
+    pub measured: Measured,
+    pub real: Targets,
+    pub fit: Vec<FitRound>,
+}
+
+fn round_to(x: f64, step: f64) -> f64 {
+    (x / step).round() * step
+}
+
+fn p10_p90(mut v: Vec<f64>, floor: f64) -> [f64; 2] {
+    v.sort_by(f64::total_cmp);
+    let q = |f| quantile_sorted(&v, f).unwrap_or(floor).max(floor);
+    let (lo, hi) = (q(0.1), q(0.9));
+    [round_to(lo, 0.1), round_to(hi.max(lo + 0.4), 0.1)]
+}
+
+fn view_of(tracks: &[Track]) -> [f64; 4] {
+    let mut v = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for p in tracks.iter().flat_map(|t| &t.points) {
+        v = [
+            v[0].min(p[0]),
+            v[1].min(p[1]),
+            v[2].max(p[0]),
+            v[3].max(p[1]),
+        ];
+    }
+    let m = VIEW_MARGIN_M;
+    [
+        round_to(v[0] - m, 0.1),
+        round_to(v[1] - m, 0.1),
+        round_to(v[2] + m, 0.1),
+        round_to(v[3] + m, 0.1),
+    ]
+}
+
+/// Reads the crowd of `recordings` (see the module doc).
+pub fn measure(recordings: &[Recording]) -> Measured {
+    let tracks = tracks_of(recordings);
+    let view = view_of(&tracks);
+    let recorded_s: f64 = recordings
+        .iter()
+        .map(|r| {
+            let f = r.frames();
+            match (f.first(), f.last()) {
+                (Some(a), Some(b)) => ((b - a) / r.frame_step.max(1) + 1) as f64 * r.dt_s,
+                _ => 0.0,
+            }
+        })
+        .sum();
+    let (noise_m, noise_samples) = tracks::annotation_noise_m(&tracks);
+    let (standers, walkers): (Vec<usize>, Vec<usize>) =
+        (0..tracks.len()).partition(|&i| tracks[i].is_stander());
+    // Entry and exit regions: every walker's first and last position, clustered together.
+    let short = (view[2] - view[0]).min(view[3] - view[1]);
+    let radius = (ENDS_RADIUS_SHARE * short).max(2.0);
+    let ends: Vec<Point> = walkers
+        .iter()
+        .flat_map(|&i| {
+            [
+                tracks[i].points[0],
+                *tracks[i].points.last().unwrap_or(&[0.0; 2]),
+            ]
+        })
+        .collect();
+    let clusters = cluster(&ends, radius);
+    let centers: Vec<Point> = clusters.iter().map(|c| c.center).collect();
+    let group_of = companion_groups(&tracks, &walkers);
+    let mut pairs: std::collections::BTreeMap<(usize, usize), Vec<usize>> = Default::default();
+    for (wi, &ti) in walkers.iter().enumerate() {
+        let t = &tracks[ti];
+        let o = nearest(&centers, t.points[0]);
+        let d = nearest(&centers, *t.points.last().unwrap_or(&[0.0; 2]));
+        if o != d {
+            pairs.entry((o, d)).or_default().push(wi);
+        }
+    }
+    let region = |c: usize| {
+        let pts: Vec<Point> = clusters[c].members.iter().map(|&m| ends[m]).collect();
+        let r = rect_of(&pts, REGION_MIN_SIDE_M, view, 0.25);
+        r.map(|x| round_to(x, 0.01))
+    };
+    let mut flows = Vec::new();
+    let mut kept = 0;
+    let walker_time = |ws: &mut dyn Iterator<Item = usize>| -> f64 {
+        ws.map(|w| tracks[walkers[w]].duration_s()).sum()
+    };
+    for ((o, d), members) in &pairs {
+        if members.len() < MIN_FLOW_TRACKS
+            || (members.len() as f64) < MIN_FLOW_SHARE * walkers.len() as f64
+        {
+            continue;
+        }
+        kept += members.len();
+        flows.push(measure_flow(
+            &tracks,
+            &walkers,
+            members,
+            &group_of,
+            [region(*o), region(*d)],
+            recorded_s,
+        ));
+    }
+    // The left-out walkers' time in view is given to the kept flows: their rates are scaled
+    // by all walkers' summed time over the kept walkers' (so as many walk at once as in the real
+    // scene; the fit refines it).
+    let all_time = walker_time(&mut (0..walkers.len()));
+    let kept_time = walker_time(
+        &mut pairs
+            .values()
+            .filter(|m| {
+                m.len() >= MIN_FLOW_TRACKS
+                    && (m.len() as f64) >= MIN_FLOW_SHARE * walkers.len() as f64
+            })
+            .flatten()
+            .copied(),
+    );
+    if kept_time > 0.0 {
+        for f in &mut flows {
+            f.rate_per_min *= all_time / kept_time;
+        }
+    }
+    let standing = standing_places(&tracks, &standers, recorded_s);
+    Measured {
+        view,
+        recorded_s,
+        tracks: tracks.len(),
+        walkers: walkers.len(),
+        standers: standers.len(),
+        walkers_left_out: walkers.len() - kept,
+        flows,
+        standing,
+        noise_m,
+        noise_samples,
+    }
+}
+
+fn measure_flow(
+    tracks: &[Track],
+    walkers: &[usize],
+    members: &[usize],
+    group_of: &[usize],
+    [origin, destination]: [[f64; 4]; 2],
+    recorded_s: f64,
+) -> MeasuredFlow {
+    let ts: Vec<&Track> = members.iter().map(|&w| &tracks[walkers[w]]).collect();
+    // Groups: members sharing a companion group id within this flow.
+    let mut sizes: std::collections::BTreeMap<usize, u32> = Default::default();
+    for &w in members {
+        *sizes.entry(group_of[w]).or_default() += 1;
+    }
+    let arrivals = sizes.len();
+    let groups = sizes.values().filter(|&&s| s >= 2).count();
+    let speeds: Vec<f64> = ts.iter().filter_map(|t| walking_speed(t)).collect();
+    let n = speeds.len().max(1) as f64;
+    let mean = speeds.iter().sum::<f64>() / n;
+    let std = (speeds.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let stops: Vec<Vec<Stop>> = ts.iter().map(|t| stops_of(t)).collect();
+    let dwells: Vec<Stop> = stops
+        .iter()
+        .flatten()
+        .filter(|s| s.duration_s >= DWELL_FROM_S)
+        .copied()
+        .collect();
+    let pauses: Vec<f64> = stops
+        .iter()
+        .flatten()
+        .filter(|s| s.duration_s < DWELL_FROM_S)
+        .map(|s| s.duration_s)
+        .collect();
+    let with_dwell = stops
+        .iter()
+        .filter(|s| s.iter().any(|x| x.duration_s >= DWELL_FROM_S))
+        .count();
+    let walking_min: f64 = ts
+        .iter()
+        .map(|t| {
+            t.speeds()
+                .iter()
+                .filter(|&&v| v >= STANDING_BELOW_M_S)
+                .count() as f64
+                * t.dt_s
+        })
+        .sum::<f64>()
+        / 60.0;
+    let mut spots: Vec<(usize, Point)> =
+        cluster(&dwells.iter().map(|s| s.at).collect::<Vec<_>>(), 1.0)
+            .into_iter()
+            .map(|c| (c.members.len(), c.center.map(|x| round_to(x, 0.01))))
+            .collect();
+    spots.sort_by_key(|s| std::cmp::Reverse(s.0));
+    spots.truncate(8);
+    MeasuredFlow {
+        origin,
+        destination,
+        tracks: ts.len(),
+        arrivals,
+        rate_per_min: arrivals as f64 / recorded_s.max(1.0) * 60.0,
+        speed_mean_m_s: mean,
+        speed_std_m_s: std.max(0.05),
+        group_fraction: groups as f64 / arrivals.max(1) as f64,
+        group_max: sizes.values().copied().max().unwrap_or(1).clamp(2, 4),
+        dwell_fraction: with_dwell as f64 / ts.len().max(1) as f64,
+        dwell_spots: spots.into_iter().map(|s| s.1).collect(),
+        dwell_s: p10_p90(dwells.iter().map(|s| s.duration_s).collect(), DWELL_FROM_S),
+        pause_rate_per_min: pauses.len() as f64 / walking_min.max(1e-9),
+        pause_s: p10_p90(pauses, 0.8),
+    }
+}
+
+/// Standing places (standers' mean positions clustered within 1.5 m) and how many stand at each:
+/// as many in all as stand on average (the standers' summed time over the recording's length,
+/// rounded), given to the places by the largest remainder of their own averages.
+fn standing_places(tracks: &[Track], standers: &[usize], recorded_s: f64) -> Vec<(Point, u32)> {
+    let at: Vec<Point> = standers
+        .iter()
+        .map(|&i| tracks::mean(&tracks[i].points))
+        .collect();
+    let places: Vec<(Point, f64)> = cluster(&at, 1.5)
+        .into_iter()
+        .map(|c| {
+            let time: f64 = c
+                .members
+                .iter()
+                .map(|&m| tracks[standers[m]].duration_s())
+                .sum();
+            (
+                c.center.map(|x| round_to(x, 0.01)),
+                time / recorded_s.max(1.0),
+            )
+        })
+        .collect();
+    let total = places.iter().map(|p| p.1).sum::<f64>().round() as usize;
+    let mut counts: Vec<u32> = places.iter().map(|p| p.1.floor() as u32).collect();
+    let mut order: Vec<usize> = (0..places.len()).collect();
+    order.sort_by(|&a, &b| {
+        let frac = |i: usize| places[i].1 - places[i].1.floor();
+        frac(b).total_cmp(&frac(a)).then(a.cmp(&b))
+    });
+    let given: usize = counts.iter().map(|&c| c as usize).sum();
+    for &i in order.iter().take(total.saturating_sub(given)) {
+        counts[i] += 1;
+    }
+    places
+        .into_iter()
+        .zip(counts)
+        .filter(|(_, c)| *c > 0)
+        .map(|((p, _), c)| (p, c))
+        .collect()
+}
+
+/// The scenario of `measured` with the fit's three factors applied.
+pub fn scenario_spec(
+    name: &str,
+    description: String,
+    real: &str,
+    seed: u64,
+    measured: &Measured,
+    obstacles: Vec<ObstacleSpec>,
+    [speed_scale, rate_scale, dwell_scale]: [f64; 3],
+) -> ScenarioSpec {
+    let v = measured.view;
+    let r3 = |x: f64| round_to(x, 0.001);
+    let flows = measured
+        .flows
+        .iter()
+        .enumerate()
+        .map(|(i, f)| FlowSpec {
+            label: Some(format!("flow_{i}")),
+            origin: RegionSpec {
+                rect: Some(f.origin),
+                door: None,
+            },
+            destination: RegionSpec {
+                rect: Some(f.destination),
+                door: None,
+            },
+            rate_per_min: Some(r3(f.rate_per_min * rate_scale)),
+            initial_count: None,
+            initial_region: None,
+            speed: Some(SpeedSpec {
+                mean_m_s: Some(r3((f.speed_mean_m_s * speed_scale).clamp(0.4, 2.4))),
+                std_m_s: Some(r3(f.speed_std_m_s)),
+            }),
+            radius_m: None,
+            groups: (f.group_fraction > 0.0).then(|| GroupSpec {
+                fraction: r3(f.group_fraction),
+                size: [2, f.group_max],
+            }),
+            dwell: (f.dwell_fraction > 0.0 && !f.dwell_spots.is_empty()).then(|| DwellSpec {
+                fraction: r3((f.dwell_fraction * dwell_scale).min(1.0)),
+                spots: f.dwell_spots.clone(),
+                spread_m: None,
+                duration_s: f.dwell_s,
+            }),
+            pauses: (f.pause_rate_per_min > 0.0).then(|| PauseSpec {
+                rate_per_min: r3(f.pause_rate_per_min),
+                duration_s: f.pause_s,
+            }),
+        })
+        .collect();
+    ScenarioSpec {
+        schema: Some("../scenario.schema.json".into()),
+        name: name.to_string(),
+        description: Some(description),
+        seed,
+        bounds: BoundsSpec {
+            min: [v[0], v[1]],
+            max: [v[2], v[3]],
+        },
+        real: Some(real.to_string()),
+        obstacles,
+        flows,
+        standing_groups: measured
+            .standing
+            .iter()
+            .map(|&(center, count)| StandingGroupSpec {
+                center,
+                count,
+                spread_m: None,
+                radius_m: None,
+            })
+            .collect(),
+        social_force: Default::default(),
+        simulation: SimulationSpec {
+            dt_s: None,
+            warmup_s: Some(60.0),
+            duration_s: Some(round_to(measured.recorded_s, 1.0).clamp(60.0, 3600.0)),
+            record_step_s: None,
+            stuck_after_s: None,
+            position_noise_m: (measured.noise_m >= NOISE_FROM_M)
+                .then(|| round_to(measured.noise_m, 0.001)),
+        },
+        split: Default::default(),
+        protocol: Default::default(),
+    }
+}
+
+/// The fit's figures of a set of crowd statistics.
+pub fn targets_of(st: &CrowdStats) -> Targets {
+    let speed = st.get("speed_m_s").map(|s| &s.sorted[..]).unwrap_or(&[]);
+    let start = speed.partition_point(|&v| v < tracks::WALKING_ABOVE_M_S);
+    let mean = |name: &str| st.get(name).and_then(|s| s.summary.mean).unwrap_or(0.0);
+    Targets {
+        walking_p50_m_s: quantile_sorted(&speed[start..], 0.5).unwrap_or(0.0),
+        standing_share: mean("standing"),
+        people_per_frame: mean("people_per_frame"),
+    }
+}
+
+/// What to calibrate and how.
+#[derive(Debug, Clone)]
+pub struct CalibrateRequest<'a> {
+    /// The real scene's name (`real` of the scenario).
+    pub scene: &'a str,
+    /// Name of the scenario written.
+    pub name: &'a str,
+    /// Where the recordings came from, for the description.
+    pub source: String,
+    pub seed: u64,
+    /// Fit rounds (0: the raw measurements).
+    pub rounds: usize,
+    /// The scenario file's path (named in messages; nothing is written there by this).
+    pub path: &'a std::path::Path,
+}
+
+/// Calibrates a scenario to `recordings` with the scene's `obstacles` (module doc).
+pub fn calibrate(
+    recordings: &[Recording],
+    obstacles: Vec<ObstacleSpec>,
+    req: &CalibrateRequest<'_>,
+) -> Result<Calibration, CalibrateError> {
+    let measured = measure(recordings);
+    if measured.flows.is_empty() {
+        return Err(CalibrateError::NoWalkers(req.source.clone()));
+    }
+    let real = targets_of(&crowd_stats(recordings));
+    let describe = |[speed, rate, dwell]: [f64; 3]| {
+        format!(
+            "Calibrated by `bench calibrate --scene {}` (crowdbench {}) from {}: {} flows between the regions where the real walkers appear and vanish ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} standing places, annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}.",
+            req.scene,
+            crate::VERSION,
+            req.source,
+            measured.flows.len(),
+            measured.walkers - measured.walkers_left_out,
+            measured.walkers,
+            measured.standing.len(),
+            measured.noise_m,
+            real.walking_p50_m_s,
+            real.people_per_frame,
+            real.standing_share,
+        )
+    };
+    let standing: f64 = measured.standing.iter().map(|s| s.1 as f64).sum();
+    let build = |factors: [f64; 3]| {
+        scenario_spec(
+            req.name,
+            describe(factors),
+            req.scene,
+            req.seed,
+            &measured,
+            obstacles.clone(),
+            factors,
+        )
+    };
+    let (spec, rounds) = fit::fit(&build, real, standing, req.rounds, req.path)?;
+    Ok(Calibration {
+        spec,
+        measured,
+        real,
+        fit: rounds,
+    })
+}

@@ -1,0 +1,123 @@
+//! Where people appear, vanish and stop: points grouped into regions.
+//!
+//! Leader clustering (a point joins the first cluster whose centre is within the radius, else
+//! founds one), then a few k-means rounds to move the centres to their members; deterministic
+//! for a given point order. We chose it over DBSCAN or a mixture fit because the radius is a
+//! length a user can read (people appearing within ~2 m of each other enter at the same place)
+//! and the result needs no tuning of a cluster count.
+
+use super::tracks::{dist, mean};
+use crate::geometry::Point;
+
+/// A cluster: its centre and the indices of its members (into the clustered points).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cluster {
+    pub center: Point,
+    pub members: Vec<usize>,
+}
+
+/// Clusters `points` with leader radius `radius_m` and five k-means rounds.
+pub fn cluster(points: &[Point], radius_m: f64) -> Vec<Cluster> {
+    let mut centers: Vec<Point> = Vec::new();
+    for &p in points {
+        if !centers.iter().any(|&c| dist(c, p) <= radius_m) {
+            centers.push(p);
+        }
+    }
+    let mut assign = vec![0usize; points.len()];
+    for _ in 0..5 {
+        for (i, &p) in points.iter().enumerate() {
+            assign[i] = nearest(&centers, p);
+        }
+        for (ci, c) in centers.iter_mut().enumerate() {
+            let members: Vec<Point> = points
+                .iter()
+                .zip(&assign)
+                .filter(|&(_, &a)| a == ci)
+                .map(|(&p, _)| p)
+                .collect();
+            if !members.is_empty() {
+                *c = mean(&members);
+            }
+        }
+    }
+    let mut out: Vec<Cluster> = centers
+        .iter()
+        .map(|&center| Cluster {
+            center,
+            members: Vec::new(),
+        })
+        .collect();
+    for (i, &p) in points.iter().enumerate() {
+        out[nearest(&centers, p)].members.push(i);
+    }
+    out.retain(|c| !c.members.is_empty());
+    out
+}
+
+/// Index of the centre nearest to `p` (the first on ties).
+pub fn nearest(centers: &[Point], p: Point) -> usize {
+    let mut best = (0, f64::INFINITY);
+    for (i, &c) in centers.iter().enumerate() {
+        let d = dist(c, p);
+        if d < best.1 {
+            best = (i, d);
+        }
+    }
+    best.0
+}
+
+/// The rectangle `[min_x, min_y, max_x, max_y]` holding the middle 80 % of `points` on each axis,
+/// grown to at least `min_side_m` per side around its centre and clipped to `inside` (shrunk by
+/// `margin_m`).
+pub fn rect_of(points: &[Point], min_side_m: f64, inside: [f64; 4], margin_m: f64) -> [f64; 4] {
+    let axis = |c: usize| {
+        let mut v: Vec<f64> = points.iter().map(|p| p[c]).collect();
+        v.sort_by(f64::total_cmp);
+        let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+        let (mut lo, mut hi) = (q(0.1), q(0.9));
+        if hi - lo < min_side_m {
+            let m = 0.5 * (lo + hi);
+            lo = m - 0.5 * min_side_m;
+            hi = m + 0.5 * min_side_m;
+        }
+        let (a, b) = (inside[c] + margin_m, inside[c + 2] - margin_m);
+        // Keep the side's length when clipping pushes it off an edge.
+        let len = (hi - lo).min(b - a);
+        if lo < a {
+            (a, a + len)
+        } else if hi > b {
+            (b - len, b)
+        } else {
+            (lo, hi)
+        }
+    };
+    let (x0, x1) = axis(0);
+    let (y0, y1) = axis(1);
+    [x0, y0, x1, y1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_separate_entrances_make_two_clusters_with_their_members() {
+        let mut pts: Vec<Point> = (0..10).map(|k| [0.1 * k as f64, 0.0]).collect();
+        pts.extend((0..5).map(|k| [10.0, 0.1 * k as f64]));
+        let c = cluster(&pts, 2.0);
+        assert_eq!(c.len(), 2, "{c:?}");
+        assert_eq!(c[0].members.len(), 10);
+        assert_eq!(c[1].members.len(), 5);
+        assert!(dist(c[1].center, [10.0, 0.2]) < 1e-9);
+    }
+
+    #[test]
+    fn a_region_is_at_least_its_minimum_side_and_stays_inside_the_bounds() {
+        let pts = vec![[0.0, 5.0], [0.1, 5.0], [0.05, 5.1]];
+        let r = rect_of(&pts, 1.0, [0.0, 0.0, 10.0, 10.0], 0.2);
+        assert!((r[2] - r[0] - 1.0).abs() < 1e-9, "{r:?}");
+        assert!((r[3] - r[1] - 1.0).abs() < 1e-9, "{r:?}");
+        assert!(r[0] >= 0.2 - 1e-12, "{r:?}");
+    }
+}

@@ -1,0 +1,174 @@
+//! `bench calibrate --scene S [--dataset D] [--out FILE] [--rounds N] [--json FILE]`: fits a
+//! scenario to a real scene (`crate::calibrate`) and writes it as a scenario file; prints what
+//! was measured, the fit and the crowd statistics of the result beside the real ones.
+
+use super::{UsageError, outln};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::Args;
+use serde_json::json;
+
+use crate::calibrate::{CalibrateRequest, Calibration, calibrate};
+use crate::data::Dataset;
+use crate::data::stats::{StatsPart, crowd_stats, load_stats_input};
+use crate::geometry::ObstacleFile;
+use crate::geometry::spec::parse_json;
+
+/// The description of every file this command writes starts so (an existing `--out` is
+/// replaced only if it does).
+const MARK: &str = "Calibrated by `bench calibrate";
+
+#[derive(Debug, Args)]
+pub struct CalibrateArgs {
+    /// Dataset name under datasets/ (eth_ucy, eth_true_rate) or a dataset directory.
+    #[arg(long, default_value = "eth_ucy")]
+    pub dataset: String,
+    /// The real scene: its whole recording (the test part of its split) is read.
+    #[arg(long)]
+    pub scene: String,
+    /// Scenario file to write (default: scenarios/calibrated/<scene>.json).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Scenario name (default: <scene>_calibrated).
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Seed of the scenario (and of the fit's simulations).
+    #[arg(long, default_value_t = 7)]
+    pub seed: u64,
+    /// Fit rounds: each simulates the scenario and corrects the speed, rate and dwelling factors;
+    /// the closest round is written.
+    #[arg(long, default_value_t = 4)]
+    pub rounds: usize,
+    /// Also write the measurements, the fit and the statistics as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+fn refuse_foreign(out: &std::path::Path) -> anyhow::Result<()> {
+    let Ok(text) = std::fs::read_to_string(out) else {
+        return Ok(());
+    };
+    let ours = serde_json::from_str::<serde_json::Value>(&text)
+        .ok()
+        .and_then(|v| v["description"].as_str().map(|d| d.starts_with(MARK)))
+        .unwrap_or(false);
+    if ours {
+        Ok(())
+    } else {
+        Err(UsageError(format!(
+            "{}: exists and was not written by `bench calibrate`; choose another --out (it is not replaced)",
+            out.display()
+        ))
+        .into())
+    }
+}
+
+fn summary(c: &Calibration) -> String {
+    let m = &c.measured;
+    let mut s = format!(
+        "read: {} tracks over {:.0} s ({} walkers, {} standers; {} walkers in no kept flow), annotation noise {:.4} m from {} walking samples\n\n| flow | origin | destination | tracks | rate /min | speed m/s | groups | dwell share | dwell s | pauses /min |\n| --- | --- | --- | ---: | ---: | --- | ---: | ---: | --- | ---: |\n",
+        m.tracks,
+        m.recorded_s,
+        m.walkers,
+        m.standers,
+        m.walkers_left_out,
+        m.noise_m,
+        m.noise_samples
+    );
+    let r = |x: [f64; 4]| format!("[{:.1}, {:.1}, {:.1}, {:.1}]", x[0], x[1], x[2], x[3]);
+    for (i, f) in m.flows.iter().enumerate() {
+        s.push_str(&format!(
+            "| flow_{i} | {} | {} | {} | {:.2} | {:.2} ± {:.2} | {:.2} | {:.2} | {:.1}–{:.1} | {:.2} |\n",
+            r(f.origin),
+            r(f.destination),
+            f.tracks,
+            f.rate_per_min,
+            f.speed_mean_m_s,
+            f.speed_std_m_s,
+            f.group_fraction,
+            f.dwell_fraction,
+            f.dwell_s[0],
+            f.dwell_s[1],
+            f.pause_rate_per_min
+        ));
+    }
+    let t = |x: &crate::calibrate::Targets| {
+        format!(
+            "walking {:.3} m/s, {:.2} people per frame, standing {:.3}",
+            x.walking_p50_m_s, x.people_per_frame, x.standing_share
+        )
+    };
+    s.push_str(&format!("\nfit (real: {}):\n", t(&c.real)));
+    for (k, f) in c.fit.iter().enumerate() {
+        s.push_str(&format!(
+            "  round {}: speed × {:.3}, rate × {:.3}, dwelling × {:.3} → {} (miss {:.3})\n",
+            k + 1,
+            f.speed_scale,
+            f.rate_scale,
+            f.dwell_scale,
+            t(&f.got),
+            f.miss
+        ));
+    }
+    s
+}
+
+pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
+    let ds =
+        Dataset::open(&a.dataset).with_context(|| format!("loading --dataset {}", a.dataset))?;
+    let input = load_stats_input(&ds, Some(&a.scene), StatsPart::Test)?;
+    let first = input
+        .recordings
+        .first()
+        .ok_or_else(|| UsageError(format!("scene {}: no recording", a.scene)))?;
+    let obs_path = ds.obstacles_path(&first.name)?;
+    let text = std::fs::read_to_string(&obs_path)
+        .with_context(|| format!("reading {}", obs_path.display()))?;
+    let obstacles: ObstacleFile = parse_json(&obs_path, &text)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("scenarios/calibrated/{}.json", a.scene)));
+    refuse_foreign(&out)?;
+    let name = a.name.clone().unwrap_or(format!("{}_calibrated", a.scene));
+    let files: Vec<&str> = input.recordings.iter().map(|r| r.name.as_str()).collect();
+    let req = CalibrateRequest {
+        scene: &a.scene,
+        name: &name,
+        source: format!("{} {}", a.dataset, files.join(" + ")),
+        seed: a.seed,
+        rounds: a.rounds,
+        path: &out,
+    };
+    let c = calibrate(&input.recordings, obstacles.obstacles, &req)?;
+    outln!("{}", summary(&c));
+    let text = serde_json::to_string_pretty(&c.spec)? + "\n";
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    crate::fsutil::write_atomic(&out, text.as_bytes())
+        .with_context(|| format!("writing {}", out.display()))?;
+    eprintln!("wrote {}", out.display());
+    if let Some(path) = &a.json {
+        let real = crowd_stats(&input.recordings);
+        let doc = json!({
+            "crowdbench_version": crate::VERSION,
+            "dataset": a.dataset,
+            "scene": a.scene,
+            "scenario": out,
+            "measured": c.measured,
+            "fit": c.fit,
+            "real": c.real,
+            "real_stats": real.stats,
+        });
+        crate::fsutil::write_atomic(
+            path,
+            (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+        )
+        .with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
