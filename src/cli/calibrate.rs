@@ -28,10 +28,11 @@ pub struct CalibrateArgs {
     /// The real scene: its whole recording (the test part of its split) is read.
     #[arg(long)]
     pub scene: String,
-    /// Scenario file to write (default: scenarios/calibrated/<scene>.json).
+    /// Scenario file to write (default: scenarios/calibrated/<scene>.json; for a dataset other
+    /// than eth_ucy, scenarios/calibrated/<dataset>_<scene>.json).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Scenario name (default: <scene>_calibrated).
+    /// Scenario name (default: the file's stem + `_calibrated`).
     #[arg(long)]
     pub name: Option<String>,
     /// Seed of the scenario (and of the fit's simulations).
@@ -127,12 +128,19 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
     let text = std::fs::read_to_string(&obs_path)
         .with_context(|| format!("reading {}", obs_path.display()))?;
     let obstacles: ObstacleFile = parse_json(&obs_path, &text)?;
+    // Scenes of other datasets (eth_true_rate's eth) get the dataset's name in front, so they
+    // do not take the benchmark scene's file.
+    let stem = if ds.card.name == "eth_ucy" {
+        a.scene.clone()
+    } else {
+        format!("{}_{}", ds.card.name, a.scene)
+    };
     let out = a
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("scenarios/calibrated/{}.json", a.scene)));
+        .unwrap_or_else(|| PathBuf::from(format!("scenarios/calibrated/{stem}.json")));
     refuse_foreign(&out)?;
-    let name = a.name.clone().unwrap_or(format!("{}_calibrated", a.scene));
+    let name = a.name.clone().unwrap_or(format!("{stem}_calibrated"));
     let files: Vec<&str> = input.recordings.iter().map(|r| r.name.as_str()).collect();
     let req = CalibrateRequest {
         scene: &a.scene,
