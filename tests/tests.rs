@@ -5,6 +5,7 @@ mod checkpoint;
 mod ci;
 mod cli;
 mod cmd;
+mod contact;
 mod cv_origin;
 mod data;
 mod eval;

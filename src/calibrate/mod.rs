@@ -16,7 +16,8 @@
 //!   (share of arrivals, duration range), shorter ones stop-and-go pauses (rate per minute of
 //!   walking); people who barely move in their whole track become standing groups at their
 //!   places, as many as stand there on average;
-//! - **annotation noise** ([`tracks::annotation_noise_m`]).
+//! - **annotation noise** ([`tracks::annotation_noise_m`]);
+//! - the overlap bound ([`crate::sim::contact`]) is switched on: real bodies do not overlap.
 //!
 //! Three factors are then **fitted** ([`fit`]): the scenario is simulated, and the desired
 //! speeds are scaled by real / synthetic median walking speed, the arrival rates by real /
@@ -39,7 +40,7 @@ use crate::data::stats::{CrowdStats, STANDING_BELOW_M_S, crowd_stats, quantile_s
 use crate::geometry::{ObstacleSpec, Point};
 use crate::scenario::spec::{
     BoundsSpec, DwellSpec, FlowSpec, GroupSpec, PauseSpec, RegionSpec, ScenarioSpec,
-    SimulationSpec, SpeedSpec, StandingGroupSpec,
+    SimulationSpec, SocialForceSpec, SpeedSpec, StandingGroupSpec,
 };
 use regions::{cluster, nearest, rect_of};
 use tracks::{DWELL_FROM_S, Stop, Track, companion_groups, stops_of, tracks_of, walking_speed};
@@ -456,7 +457,11 @@ pub fn scenario_spec(
                 radius_m: None,
             })
             .collect(),
-        social_force: Default::default(),
+        // Real bodies do not overlap: the overlap bound is on (sim::contact).
+        social_force: SocialForceSpec {
+            separate_bodies: Some(true),
+            ..Default::default()
+        },
         simulation: SimulationSpec {
             dt_s: None,
             warmup_s: Some(60.0),

@@ -156,6 +156,8 @@ pub struct SocialForce {
     pub group_cohesion_m_s2: f64,
     pub hold_slack_m: f64,
     pub hold_push_m_s2: f64,
+    /// Push overlapping bodies apart after each step ([`crate::sim::contact`]).
+    pub separate_bodies: bool,
 }
 
 impl Default for SocialForce {
@@ -174,6 +176,7 @@ impl Default for SocialForce {
             group_cohesion_m_s2: 1.0,
             hold_slack_m: 0.3,
             hold_push_m_s2: 1.5,
+            separate_bodies: false,
         }
     }
 }

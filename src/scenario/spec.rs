@@ -209,6 +209,11 @@ pub struct SocialForceSpec {
     /// strength (a dead zone, so standing people do not dither), m/s² [1.5].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hold_push_m_s2: Option<f64>,
+    /// The overlap bound: after each physics step overlapping bodies are pushed apart (a
+    /// position projection, `sim::contact`), so they do not interpenetrate under a dense
+    /// crowd's pushing [false].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub separate_bodies: Option<bool>,
 }
 
 /// Simulation timing.

@@ -4,6 +4,7 @@
 //! route agents around obstacles, [`world`] the rapier2d world and the frozen-state step, and
 //! [`dataset`] writes a run as a dataset directory that `bench eval` reads like ETH/UCY.
 
+pub mod contact;
 pub mod dataset;
 pub mod dwell;
 pub mod forces;

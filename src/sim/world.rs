@@ -772,6 +772,39 @@ impl<'a> Simulation<'a> {
         }
     }
 
+    /// The overlap bound ([`super::contact`]): bodies moved apart, clear of obstacles and the
+    /// bounds.
+    fn separate_bodies(&mut self) {
+        let mut pos: Vec<V2> = Vec::with_capacity(self.agents.len());
+        let mut radius = Vec::with_capacity(self.agents.len());
+        for a in &self.agents {
+            let Some(b) = self.world.bodies.get(a.body) else {
+                return;
+            };
+            let p = b.translation();
+            pos.push([p.x as f64, p.y as f64]);
+            radius.push(a.state.radius);
+        }
+        let (env, bounds) = (&self.env, self.sc.bounds);
+        let free = |i: usize, p: V2| {
+            let r = radius[i];
+            p[0] >= bounds.min[0] + r
+                && p[1] >= bounds.min[1] + r
+                && p[0] <= bounds.max[0] - r
+                && p[1] <= bounds.max[1] - r
+                && env
+                    .near(p)
+                    .iter()
+                    .all(|&k| env.obstacles[k as usize].distance(p) >= r)
+        };
+        super::contact::separate(&mut pos, &radius, super::contact::SWEEPS, &free);
+        for (a, p) in self.agents.iter().zip(&pos) {
+            if let Some(b) = self.world.bodies.get_mut(a.body) {
+                b.set_translation(rv(*p), true);
+            }
+        }
+    }
+
     /// Agents currently in the scene.
     pub fn num_agents(&self) -> usize {
         self.agents.len()
@@ -793,6 +826,9 @@ impl<'a> Simulation<'a> {
         self.world.step();
         self.step += 1;
         let t = self.time_s();
+        if self.sc.social_force.separate_bodies && self.world.quarantine().is_empty() {
+            self.separate_bodies();
+        }
         if !self.world.quarantine().is_empty() {
             let who = self
                 .agents

@@ -95,6 +95,7 @@ pub fn social_force(c: &mut Ctx, s: &ScenarioSpec) -> SocialForce {
             |x| (0.0..=50.0).contains(&x),
             "an acceleration in m/s², 0 ≤ a ≤ 50",
         ),
+        separate_bodies: f.separate_bodies.unwrap_or(d.separate_bodies),
     }
 }
 

@@ -1,0 +1,191 @@
+//! The overlap bound: bodies pushed apart after the physics step.
+//!
+//! rapier2d's contacts are soft: under a dense crowd's pushing, discs sink into each other (the
+//! plaza at N = 1000 reached a minimum pair gap of −0.10 m, 7.7 % of samples with a neighbour
+//! closer than 0.4 m). With `social_force.separate_bodies` the simulation follows each step with
+//! a position projection in the manner of position-based dynamics (Müller et al. 2007): every
+//! overlapping pair is moved apart along its line of centres, half the overlap each, in a few
+//! Gauss–Seidel sweeps; a move that would bring a body nearer than its radius to an obstacle is
+//! not made (the obstacle wins). Velocities are left to the next step's forces.
+
+use super::forces::V2;
+
+/// Sweeps per step; each removes most of what the previous left (three bring the N = 1000
+/// plaza's deepest overlap from about 0.1 m to about a millimetre).
+pub const SWEEPS: usize = 3;
+
+/// Moves overlapping discs apart (module doc). `free(i, p)` says whether disc `i` may stand at
+/// `p` (clear of obstacles). Pairs are found on a grid of cell `2·max radius`; they are visited
+/// in index order, so the result depends only on the order of the input. Stops early after a
+/// sweep that moved nothing. Returns the number of pair moves made.
+pub fn separate(
+    pos: &mut [V2],
+    radius: &[f64],
+    sweeps: usize,
+    free: &dyn Fn(usize, V2) -> bool,
+) -> usize {
+    let n = pos.len();
+    if n < 2 {
+        return 0;
+    }
+    let cell = 2.0 * radius.iter().copied().fold(0.0, f64::max).max(1e-3);
+    let mut moves = 0;
+    for _ in 0..sweeps {
+        let before = moves;
+        let (lo, mut buckets) = bucket(pos, cell);
+        buckets.sort_unstable();
+        for i in 0..n {
+            let (ci, cj) = cell_of(pos[i], lo, cell);
+            for dj in -1i64..=1 {
+                for di in -1i64..=1 {
+                    let key = (ci + di, cj + dj);
+                    let start = buckets.partition_point(|b| (b.0, b.1) < key);
+                    for b in &buckets[start..] {
+                        if (b.0, b.1) != key {
+                            break;
+                        }
+                        let j = b.2;
+                        if j <= i {
+                            continue;
+                        }
+                        moves += push_apart(pos, radius, i, j, free) as usize;
+                    }
+                }
+            }
+        }
+        if moves == before {
+            break;
+        }
+    }
+    moves
+}
+
+fn cell_of(p: V2, lo: V2, cell: f64) -> (i64, i64) {
+    (
+        ((p[0] - lo[0]) / cell).floor() as i64,
+        ((p[1] - lo[1]) / cell).floor() as i64,
+    )
+}
+
+/// `(cell x, cell y, index)` of every disc and the grid's origin.
+fn bucket(pos: &[V2], cell: f64) -> (V2, Vec<(i64, i64, usize)>) {
+    let lo = pos
+        .iter()
+        .fold([f64::INFINITY; 2], |m, p| [m[0].min(p[0]), m[1].min(p[1])]);
+    let b = pos
+        .iter()
+        .enumerate()
+        .map(|(i, &p)| {
+            let (x, y) = cell_of(p, lo, cell);
+            (x, y, i)
+        })
+        .collect();
+    (lo, b)
+}
+
+/// Moves discs `i` and `j` apart if they overlap; whether anything moved.
+fn push_apart(
+    pos: &mut [V2],
+    radius: &[f64],
+    i: usize,
+    j: usize,
+    free: &dyn Fn(usize, V2) -> bool,
+) -> bool {
+    let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
+    let dist = d[0].hypot(d[1]);
+    let overlap = radius[i] + radius[j] - dist;
+    if overlap <= 0.0 {
+        return false;
+    }
+    // Coincident centres: separate along x (deterministic).
+    let u = if dist > 1e-9 {
+        [d[0] / dist, d[1] / dist]
+    } else {
+        [1.0, 0.0]
+    };
+    let h = 0.5 * overlap;
+    let pi = [pos[i][0] - u[0] * h, pos[i][1] - u[1] * h];
+    let pj = [pos[j][0] + u[0] * h, pos[j][1] + u[1] * h];
+    let (fi, fj) = (free(i, pi), free(j, pj));
+    match (fi, fj) {
+        (true, true) => {
+            pos[i] = pi;
+            pos[j] = pj;
+        }
+        // One side is against an obstacle: the other takes the whole overlap if it can.
+        (false, true) => {
+            let pj2 = [pos[j][0] + u[0] * overlap, pos[j][1] + u[1] * overlap];
+            pos[j] = if free(j, pj2) { pj2 } else { pj };
+        }
+        (true, false) => {
+            let pi2 = [pos[i][0] - u[0] * overlap, pos[i][1] - u[1] * overlap];
+            pos[i] = if free(i, pi2) { pi2 } else { pi };
+        }
+        (false, false) => return false,
+    }
+    true
+}
+
+/// The deepest overlap over all pairs (0 when none).
+pub fn deepest_overlap(pos: &[V2], radius: &[f64], cell: f64) -> f64 {
+    let (lo, mut buckets) = bucket(pos, cell);
+    buckets.sort_unstable();
+    let mut worst: f64 = 0.0;
+    for i in 0..pos.len() {
+        let (ci, cj) = cell_of(pos[i], lo, cell);
+        for dj in -1i64..=1 {
+            for di in -1i64..=1 {
+                let key = (ci + di, cj + dj);
+                let start = buckets.partition_point(|b| (b.0, b.1) < key);
+                for b in buckets[start..].iter().take_while(|b| (b.0, b.1) == key) {
+                    let j = b.2;
+                    if j > i {
+                        let d = (pos[j][0] - pos[i][0]).hypot(pos[j][1] - pos[i][1]);
+                        worst = worst.max(radius[i] + radius[j] - d);
+                    }
+                }
+            }
+        }
+    }
+    worst
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_overlapping_pair_is_moved_apart_symmetrically_to_touching() {
+        let mut p = vec![[0.0, 0.0], [0.3, 0.0]];
+        assert_eq!(separate(&mut p, &[0.2, 0.2], 1, &|_, _| true), 1);
+        assert!(deepest_overlap(&p, &[0.2, 0.2], 0.4).abs() < 1e-12);
+        assert!(
+            (p[0][0] + 0.05).abs() < 1e-12 && (p[1][0] - 0.35).abs() < 1e-12,
+            "{p:?}"
+        );
+    }
+
+    #[test]
+    fn a_packed_cluster_is_left_with_at_most_a_centimetre_of_overlap() {
+        // 49 discs of r 0.2 on a 0.3 m lattice: every neighbour overlaps by 0.1 m.
+        let mut p: Vec<V2> = (0..49)
+            .map(|k| [(k % 7) as f64 * 0.3, (k / 7) as f64 * 0.3])
+            .collect();
+        let r = vec![0.2; p.len()];
+        let before = deepest_overlap(&p, &r, 0.4);
+        assert!((before - 0.1).abs() < 1e-9);
+        separate(&mut p, &r, 30, &|_, _| true);
+        let left = deepest_overlap(&p, &r, 0.4);
+        assert!(left < 0.01, "{left}");
+    }
+
+    #[test]
+    fn a_disc_against_a_wall_stays_and_the_other_takes_the_whole_overlap() {
+        // Disc 0 may not move left of x = 0 (a wall); disc 1 overlaps it by 0.1 m.
+        let mut p = vec![[0.0, 0.0], [0.3, 0.0]];
+        separate(&mut p, &[0.2, 0.2], 1, &|i, q| i != 0 || q[0] >= 0.0);
+        assert!(deepest_overlap(&p, &[0.2, 0.2], 0.4).abs() < 1e-12);
+        assert_eq!(p[0], [0.0, 0.0]);
+        assert!((p[1][0] - 0.4).abs() < 1e-12, "{p:?}");
+    }
+}
