@@ -132,6 +132,9 @@ pub struct Calibration {
     pub spec: ScenarioSpec,
     pub measured: Measured,
     pub real: Targets,
+    /// The real recordings' crowd statistics the targets were read from.
+    #[serde(skip)]
+    pub real_stats: CrowdStats,
     pub fit: Vec<FitRound>,
 }
 
@@ -218,9 +221,8 @@ pub fn measure(recordings: &[Recording]) -> Measured {
     };
     let mut flows = Vec::new();
     let mut kept = 0;
-    let walker_time = |ws: &mut dyn Iterator<Item = usize>| -> f64 {
-        ws.map(|w| tracks[walkers[w]].duration_s()).sum()
-    };
+    let time_of = |w: usize| tracks[walkers[w]].duration_s();
+    let mut kept_time = 0.0;
     for ((o, d), members) in &pairs {
         if members.len() < MIN_FLOW_TRACKS
             || (members.len() as f64) < MIN_FLOW_SHARE * walkers.len() as f64
@@ -228,6 +230,9 @@ pub fn measure(recordings: &[Recording]) -> Measured {
             continue;
         }
         kept += members.len();
+        for &w in members {
+            kept_time += time_of(w);
+        }
         flows.push(measure_flow(
             &tracks,
             &walkers,
@@ -240,17 +245,7 @@ pub fn measure(recordings: &[Recording]) -> Measured {
     // The left-out walkers' time in view is given to the kept flows: their rates are scaled
     // by all walkers' summed time over the kept walkers' (so as many walk at once as in the real
     // scene; the fit refines it).
-    let all_time = walker_time(&mut (0..walkers.len()));
-    let kept_time = walker_time(
-        &mut pairs
-            .values()
-            .filter(|m| {
-                m.len() >= MIN_FLOW_TRACKS
-                    && (m.len() as f64) >= MIN_FLOW_SHARE * walkers.len() as f64
-            })
-            .flatten()
-            .copied(),
-    );
+    let all_time: f64 = (0..walkers.len()).map(time_of).sum();
     if kept_time > 0.0 {
         for f in &mut flows {
             f.rate_per_min *= all_time / kept_time;
@@ -514,7 +509,8 @@ pub fn calibrate(
     if measured.flows.is_empty() {
         return Err(CalibrateError::NoWalkers(req.source.clone()));
     }
-    let real = targets_of(&crowd_stats(recordings));
+    let real_stats = crowd_stats(recordings);
+    let real = targets_of(&real_stats);
     let describe = |[speed, rate, dwell]: [f64; 3]| {
         format!(
             "Calibrated by `bench calibrate --scene {}` (crowdbench {}) from {}: {} flows between the regions where the real walkers appear and vanish ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} standing places, annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}.",
@@ -548,6 +544,7 @@ pub fn calibrate(
         spec,
         measured,
         real,
+        real_stats,
         fit: rounds,
     })
 }

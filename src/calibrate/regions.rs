@@ -6,8 +6,8 @@
 //! length a user can read (people appearing within ~2 m of each other enter at the same place)
 //! and the result needs no tuning of a cluster count.
 
-use super::tracks::{dist, mean};
-use crate::geometry::Point;
+use super::tracks::mean;
+use crate::geometry::{Point, dist};
 
 /// A cluster: its centre and the indices of its members (into the clustered points).
 #[derive(Debug, Clone, PartialEq)]

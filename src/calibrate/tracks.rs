@@ -4,7 +4,7 @@
 
 use crate::data::Recording;
 use crate::data::stats::STANDING_BELOW_M_S;
-use crate::geometry::Point;
+use crate::geometry::{Point, dist};
 
 /// A track that moves less than this far from its mean position is a stander, m.
 pub const STANDER_RADIUS_M: f64 = 0.75;
@@ -55,10 +55,6 @@ impl Track {
     pub fn frame(&self, k: usize) -> i64 {
         self.first_frame + k as i64 * self.frame_step
     }
-}
-
-pub fn dist(a: Point, b: Point) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
 pub fn mean(points: &[Point]) -> Point {

@@ -12,7 +12,7 @@ use serde_json::json;
 
 use crate::calibrate::{CalibrateRequest, Calibration, calibrate};
 use crate::data::Dataset;
-use crate::data::stats::{StatsPart, crowd_stats, load_stats_input};
+use crate::data::stats::{StatsPart, load_stats_input};
 use crate::geometry::ObstacleFile;
 use crate::geometry::spec::parse_json;
 
@@ -160,7 +160,6 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {}", out.display());
     if let Some(path) = &a.json {
-        let real = crowd_stats(&input.recordings);
         let doc = json!({
             "crowdbench_version": crate::VERSION,
             "dataset": a.dataset,
@@ -169,7 +168,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
             "measured": c.measured,
             "fit": c.fit,
             "real": c.real,
-            "real_stats": real.stats,
+            "real_stats": c.real_stats.stats,
         });
         crate::fsutil::write_atomic(
             path,

@@ -26,7 +26,7 @@ pub use input::{StatsInput, StatsPart, is_synthetic, load_stats_input};
 
 use super::dataset::recording_of;
 use super::recording::{Recording, Row};
-use crate::geometry::Point;
+use crate::geometry::{Point, dist};
 
 /// Below this speed a sample counts as standing, m/s.
 pub const STANDING_BELOW_M_S: f64 = 0.1;
@@ -81,10 +81,6 @@ pub fn nn_band_name(k: usize) -> String {
 
 fn nn_band(d: f64) -> usize {
     NN_BANDS_M.partition_point(|&e| e <= d)
-}
-
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }
 
 /// Samples gathered from the recordings, one vector per statistic.

@@ -5,11 +5,7 @@
 //! - pedestrian collisions exactly as Trajnet++ `trajnetplusplustools.metrics.collision`;
 //! - obstacle collisions as a swept disc against parry2d shapes.
 
-use crate::geometry::{Obstacle, Point};
-
-fn dist(a: Point, b: Point) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
+use crate::geometry::{Obstacle, Point, dist};
 
 /// Average displacement error: mean Euclidean distance over the predicted steps.
 pub fn ade(pred: &[Point], gt: &[Point]) -> f64 {

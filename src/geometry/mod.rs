@@ -7,4 +7,10 @@ pub mod obstacle;
 pub mod spec;
 
 pub use obstacle::{Door, Geometry, Obstacle, ObstacleKind, Point};
+
+/// Euclidean distance between two points, metres (the one the metrics, the crowd statistics
+/// and the calibration share).
+pub fn dist(a: Point, b: Point) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
 pub use spec::{ObstacleError, ObstacleFile, ObstacleSpec, load_obstacles};

@@ -32,24 +32,11 @@ pub fn separate(
     let mut moves = 0;
     for _ in 0..sweeps {
         let before = moves;
-        let (lo, mut buckets) = bucket(pos, cell);
-        buckets.sort_unstable();
+        let grid = Buckets::new(pos, cell);
         for i in 0..n {
-            let (ci, cj) = cell_of(pos[i], lo, cell);
-            for dj in -1i64..=1 {
-                for di in -1i64..=1 {
-                    let key = (ci + di, cj + dj);
-                    let start = buckets.partition_point(|b| (b.0, b.1) < key);
-                    for b in &buckets[start..] {
-                        if (b.0, b.1) != key {
-                            break;
-                        }
-                        let j = b.2;
-                        if j <= i {
-                            continue;
-                        }
-                        moves += push_apart(pos, radius, i, j, free) as usize;
-                    }
+            for j in grid.around(pos[i]) {
+                if j > i {
+                    moves += push_apart(pos, radius, i, j, free) as usize;
                 }
             }
         }
@@ -60,27 +47,50 @@ pub fn separate(
     moves
 }
 
-fn cell_of(p: V2, lo: V2, cell: f64) -> (i64, i64) {
-    (
-        ((p[0] - lo[0]) / cell).floor() as i64,
-        ((p[1] - lo[1]) / cell).floor() as i64,
-    )
+/// The discs bucketed by grid cell (`(cell x, cell y, index)`, sorted), as they stood when built.
+struct Buckets {
+    lo: V2,
+    cell: f64,
+    sorted: Vec<(i64, i64, usize)>,
 }
 
-/// `(cell x, cell y, index)` of every disc and the grid's origin.
-fn bucket(pos: &[V2], cell: f64) -> (V2, Vec<(i64, i64, usize)>) {
-    let lo = pos
-        .iter()
-        .fold([f64::INFINITY; 2], |m, p| [m[0].min(p[0]), m[1].min(p[1])]);
-    let b = pos
-        .iter()
-        .enumerate()
-        .map(|(i, &p)| {
-            let (x, y) = cell_of(p, lo, cell);
-            (x, y, i)
-        })
-        .collect();
-    (lo, b)
+impl Buckets {
+    fn new(pos: &[V2], cell: f64) -> Buckets {
+        let lo = pos
+            .iter()
+            .fold([f64::INFINITY; 2], |m, p| [m[0].min(p[0]), m[1].min(p[1])]);
+        let mut sorted: Vec<(i64, i64, usize)> = pos
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| {
+                let (x, y) = Self::cell_of(p, lo, cell);
+                (x, y, i)
+            })
+            .collect();
+        sorted.sort_unstable();
+        Buckets { lo, cell, sorted }
+    }
+
+    fn cell_of(p: V2, lo: V2, cell: f64) -> (i64, i64) {
+        (
+            ((p[0] - lo[0]) / cell).floor() as i64,
+            ((p[1] - lo[1]) / cell).floor() as i64,
+        )
+    }
+
+    /// The indices bucketed in the 3 × 3 cells around `p` (row by row, each cell in index order).
+    fn around(&self, p: V2) -> impl Iterator<Item = usize> + '_ {
+        let (ci, cj) = Self::cell_of(p, self.lo, self.cell);
+        (-1i64..=1)
+            .flat_map(move |dj| (-1i64..=1).map(move |di| (ci + di, cj + dj)))
+            .flat_map(move |key| {
+                let start = self.sorted.partition_point(|b| (b.0, b.1) < key);
+                self.sorted[start..]
+                    .iter()
+                    .take_while(move |b| (b.0, b.1) == key)
+                    .map(|b| b.2)
+            })
+    }
 }
 
 /// Moves discs `i` and `j` apart if they overlap; whether anything moved.
@@ -128,23 +138,12 @@ fn push_apart(
 
 /// The deepest overlap over all pairs (0 when none).
 pub fn deepest_overlap(pos: &[V2], radius: &[f64], cell: f64) -> f64 {
-    let (lo, mut buckets) = bucket(pos, cell);
-    buckets.sort_unstable();
+    let grid = Buckets::new(pos, cell);
     let mut worst: f64 = 0.0;
     for i in 0..pos.len() {
-        let (ci, cj) = cell_of(pos[i], lo, cell);
-        for dj in -1i64..=1 {
-            for di in -1i64..=1 {
-                let key = (ci + di, cj + dj);
-                let start = buckets.partition_point(|b| (b.0, b.1) < key);
-                for b in buckets[start..].iter().take_while(|b| (b.0, b.1) == key) {
-                    let j = b.2;
-                    if j > i {
-                        let d = (pos[j][0] - pos[i][0]).hypot(pos[j][1] - pos[i][1]);
-                        worst = worst.max(radius[i] + radius[j] - d);
-                    }
-                }
-            }
+        for j in grid.around(pos[i]).filter(|&j| j > i) {
+            let d = (pos[j][0] - pos[i][0]).hypot(pos[j][1] - pos[i][1]);
+            worst = worst.max(radius[i] + radius[j] - d);
         }
     }
     worst
