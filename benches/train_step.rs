@@ -1,6 +1,7 @@
 //! One training step of H-H-O at the `default` preset: forward over 19 frames, teacher-forced
 //! NLL, backward, global-norm clipping, Adam. A batch of 8 synthetic windows of 10 pedestrians
-//! and 3 obstacles. `cargo bench --bench train_step` (add `--no-default-features --features
+//! and 3 obstacles, in one pass (`…_8x10_…`) and in 2 data-parallel shards on 2 threads
+//! (`…_8x10_2shards_…`, `train::shards`; on 1 thread: `…_2shards_1thread_…`). `cargo bench --bench train_step` (add `--no-default-features --features
 //! ndarray` for the ndarray backend).
 
 use burn::optim::{AdamConfig, GradientsParams};
@@ -11,6 +12,7 @@ use crowdbench::geometry::{Geometry, Obstacle, ObstacleKind};
 use crowdbench::model::batch::{Batch, GraphWindow, batch_data};
 use crowdbench::model::forecaster::gaussian_nll;
 use crowdbench::model::{ModelName, backend};
+use crowdbench::train::shards::{ShardInputs, batch_gradient};
 use crowdbench::train::{Preset, TrainConfig, clip_global_norm};
 
 fn window(n: usize, shift: f64) -> Window {
@@ -81,6 +83,35 @@ fn bench(c: &mut Criterion) {
             model = Some(optim.step(1e-3, m, grads));
         })
     });
+    let angles = vec![0.5; windows.len()];
+    let free = vec![false; windows.len()];
+    let inputs = ShardInputs {
+        windows: &windows,
+        recs: &recs,
+        angles: &angles,
+        free: &free,
+        obstacles: true,
+        lambda_m: cfg.forecaster.lambda_m,
+        protocol: &p,
+        device: &dev,
+    };
+    let idx: Vec<usize> = (0..windows.len()).collect();
+    for (threads, tag) in [(2, "2shards"), (1, "2shards_1thread")] {
+        g.bench_function(
+            format!("hho_default_8x10_{tag}_{}", backend::BACKEND),
+            |b| {
+                b.iter(|| {
+                    let m = model.take().expect("model");
+                    let step = batch_gradient(&m, &idx, 2, threads, &inputs)
+                        .expect("finite")
+                        .expect("a batch with agents");
+                    let mut grads = step.grads;
+                    clip_global_norm(&m, &mut grads, 10.0);
+                    model = Some(optim.step(1e-3, m, grads));
+                })
+            },
+        );
+    }
     g.finish();
 }
 

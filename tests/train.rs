@@ -148,6 +148,93 @@ fn same_seed_gives_bit_identical_weights_and_resume_equals_uninterrupted() {
     assert!(m.num_params() > 0);
 }
 
+/// Every gradient of `grads` for the parameters of `model`, in module order.
+fn grads_of(model: &crowdbench::model::Forecaster, grads: &GradientsParams) -> Vec<f32> {
+    struct G<'a>(&'a GradientsParams, Vec<f32>);
+    impl ModuleVisitor for G<'_> {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            let g = self
+                .0
+                .get::<D>(param.id)
+                .expect("every parameter has a gradient");
+            self.1.extend(g.try_into_vec_as::<f32>().expect("readable"));
+        }
+    }
+    let mut v = G(grads, Vec::new());
+    model.visit(&mut v);
+    v.1
+}
+
+#[test]
+fn shards_give_the_one_pass_gradient_and_weights_independent_of_threads() {
+    use crowdbench::train::shards::{ShardInputs, batch_gradient};
+    let (tr, va) = data();
+    let p = Protocol::default();
+    let windows = windows_of(&tr, &p);
+    assert!(windows.len() >= 5, "{} windows", windows.len());
+    let cfg = tiny_config(ModelName::Hho);
+    let dev = backend::train_device();
+    let model = cfg.forecaster.init(&dev);
+    let angles: Vec<f64> = (0..windows.len()).map(|i| 0.3 * i as f64).collect();
+    // Scheduled sampling on some windows, so both training passes are covered.
+    let free: Vec<bool> = (0..windows.len()).map(|i| i % 2 == 0).collect();
+    let inputs = ShardInputs {
+        windows: &windows,
+        recs: &tr,
+        angles: &angles,
+        free: &free,
+        obstacles: true,
+        lambda_m: cfg.forecaster.lambda_m,
+        protocol: &p,
+        device: &dev,
+    };
+    let idx: Vec<usize> = (0..5).collect();
+    let one = batch_gradient(&model, &idx, 1, 1, &inputs)
+        .unwrap()
+        .unwrap();
+    let g1 = grads_of(&model, &one.grads);
+    for (shards, threads) in [(2, 2), (3, 1), (3, 3)] {
+        let k = batch_gradient(&model, &idx, shards, threads, &inputs)
+            .unwrap()
+            .unwrap();
+        assert_eq!(k.agents, one.agents);
+        assert!(
+            (k.loss - one.loss).abs() < 1e-5,
+            "{} vs {}",
+            k.loss,
+            one.loss
+        );
+        let gk = grads_of(&model, &k.grads);
+        assert_eq!(gk.len(), g1.len());
+        let scale = g1.iter().fold(0.0f32, |m, g| m.max(g.abs()));
+        let worst = g1
+            .iter()
+            .zip(&gk)
+            .fold(0.0f32, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            worst <= 1e-4 * scale,
+            "{shards} shards: gradient off by {worst} (largest {scale})"
+        );
+    }
+    // Whole trainings with 2 shards: the same bytes on 1 and on 2 threads.
+    let mut cfg2 = cfg.clone();
+    cfg2.shards = 2;
+    let dir = tempfile::tempdir().expect("tempdir");
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for (run, threads) in [(&a, 1), (&b, 2)] {
+        let opts = TrainOptions {
+            threads,
+            ..TrainOptions::default()
+        };
+        train(&cfg2, &tr, &va, run, &opts).expect("sharded training");
+    }
+    assert_eq!(weights(&a), weights(&b), "threads change nothing");
+    assert_eq!(
+        std::fs::read(a.join("last/model.bpk")).unwrap(),
+        std::fs::read(b.join("last/model.bpk")).unwrap()
+    );
+}
+
 #[test]
 fn nan_in_training_data_is_refused_before_training() {
     let (mut tr, va) = data();

@@ -47,6 +47,11 @@ pub struct TrainArgs {
     /// predicted steps are fed the model's own mean prediction (0: teacher forcing).
     #[arg(long)]
     pub feed_predicted: Option<f64>,
+    /// Override the preset's data-parallel shards per batch: each batch's gradient computed in
+    /// this many parts side by side (on up to this many threads) and averaged. The weights
+    /// depend on the shard count, not on the machine.
+    #[arg(long)]
+    pub shards: Option<usize>,
 }
 
 pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
@@ -82,6 +87,14 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
         }
         cfg.feed_predicted = p;
     }
+    if let Some(k) = a.shards {
+        if k == 0 {
+            return Err(
+                super::UsageError("--shards: found 0, expected at least 1 shard".into()).into(),
+            );
+        }
+        cfg.shards = k;
+    }
     let out = a.out.clone().unwrap_or_else(|| {
         run_dir(
             Path::new("runs"),
@@ -100,6 +113,7 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
         bars: None,
         dataset: ds.card.name.clone(),
         scene: a.scene.clone(),
+        threads: 0,
     };
     let t0 = Instant::now();
     let outcome = train(&cfg, &train_recs, &val_recs, &out, &opts)

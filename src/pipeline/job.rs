@@ -237,6 +237,8 @@ impl TrainJob {
             bars: progress.multi().cloned(),
             dataset: self.dataset_name().to_string(),
             scene: self.scene.clone(),
+            // Pipelines run their jobs side by side already.
+            threads: 1,
         };
         let t0 = Instant::now();
         let outcome = train(&cfg, &train_recs, &val_recs, &dir, &opts).during(what)?;

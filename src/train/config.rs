@@ -70,8 +70,19 @@ pub struct TrainConfig {
     /// forcing (the usual S-RNN practice; runs written before this field existed).
     #[serde(default)]
     pub feed_predicted: f64,
+    /// Data-parallel shards per batch: each batch's windows are split into this many parts
+    /// whose gradients are computed on separate model replicas (side by side when threads
+    /// allow) and averaged, weighted by agents (`train::shards`). The same step as one pass, up
+    /// to rounding; the weights depend on this count, never on the threads. 1: one pass (runs
+    /// written before this field existed).
+    #[serde(default = "one_shard")]
+    pub shards: usize,
     /// Seed of the shuffling, rotations and weight initialisation.
     pub seed: u64,
+}
+
+fn one_shard() -> usize {
+    1
 }
 
 impl TrainConfig {
@@ -105,6 +116,7 @@ impl TrainConfig {
             val_windows: None,
             rotate: true,
             feed_predicted: 0.0,
+            shards: 1,
             seed: 42,
         };
         Ok(match preset {

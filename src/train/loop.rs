@@ -2,7 +2,9 @@
 //!
 //! Per epoch: a seeded shuffle of the training windows (optionally a subset), a random rotation
 //! per window, batches of similar-sized windows ([`plan_batches`]), the Gaussian NLL of the 12
-//! predicted steps (teacher-forced, or with scheduled sampling: [`training_forward`]), backward, gradient clipping by the global norm over all
+//! predicted steps (teacher-forced, or with scheduled sampling: [`training_forward`]), backward
+//! (over `shards` parts of the batch side by side: [`batch_gradient`]), gradient clipping by the
+//! global norm over all
 //! parameters ([`clip_global_norm`]; burn's `GradientClippingConfig::Norm` clips each tensor on
 //! its own), an Adam step. Then the deterministic-rollout ADE on the validation windows, the
 //! best checkpoint kept, early stopping after `patience` epochs without improvement.
@@ -16,8 +18,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
-use burn::tensor::{Tensor, TensorData};
+use burn::optim::{AdamConfig, ModuleOptimizer};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -25,13 +26,13 @@ use rand_chacha::ChaCha8Rng;
 use super::TrainError;
 use super::checkpoint::{self, EpochRecord, RunInfo, TrainState};
 use super::config::TrainConfig;
+use super::shards::{ShardInputs, batch_gradient};
 pub use super::step::{clip_global_norm, training_forward};
 use crate::data::{Protocol, Recording, Window};
 use crate::eval::metrics::{ade, fde};
 use crate::model::Forecaster;
 use crate::model::backend::{self, Device};
-use crate::model::batch::{Batch, GraphWindow, batch_data, plan_batches};
-use crate::model::forecaster::gaussian_nll;
+use crate::model::batch::{GraphWindow, plan_batches};
 use crate::model::predict::{PredictConfig, predict};
 
 /// Run-time options that are not part of the config.
@@ -49,6 +50,9 @@ pub struct TrainOptions {
     /// Dataset and scene, recorded in `run.json`.
     pub dataset: String,
     pub scene: String,
+    /// Threads for the shards of a batch (`TrainConfig::shards`): 0 for the machine's available
+    /// parallelism, 1 when runs already go side by side. The weights do not depend on it.
+    pub threads: usize,
 }
 
 /// What a finished (or stopped) run produced.
@@ -225,6 +229,7 @@ pub fn train(
     let (mut model, mut optim, mut state) = start_or_resume(cfg, &info, run, opts, &device)?;
 
     let show = opts.progress && std::io::stderr().is_terminal();
+    let threads = crate::parallel::worker_count(opts.threads, cfg.shards.max(1));
     let (mut trained_windows, mut train_secs) = (0usize, 0.0f64);
     let end = cfg.epochs.min(opts.stop_after_epochs.unwrap_or(usize::MAX));
     while state.finished.is_none() && state.epochs_done < end {
@@ -283,50 +288,24 @@ pub fn train(
             ));
             b
         });
+        let inputs = ShardInputs {
+            windows: &train_w,
+            recs: train_recs,
+            angles: &angles,
+            free: &free,
+            obstacles: cfg.forecaster.obstacles,
+            lambda_m: cfg.forecaster.lambda_m,
+            protocol: &protocol,
+            device: &device,
+        };
         let (mut loss_sum, mut loss_n) = (0.0f64, 0.0f64);
         let mut windows_done = 0usize;
         for (bi, idx) in batches.iter().enumerate() {
-            let gws: Vec<GraphWindow<'_>> = idx
-                .iter()
-                .map(|&i| {
-                    GraphWindow::new(
-                        &train_w[i],
-                        train_recs,
-                        &protocol,
-                        protocol.len(),
-                        angles[i],
-                    )
-                })
-                .collect::<Result<_, _>>()?;
-            let data = batch_data(
-                &gws,
-                cfg.forecaster.obstacles,
-                cfg.forecaster.lambda_m,
-                &protocol,
-                protocol.len(),
-                true,
-            );
-            let batch = Batch::new(&data, &device);
-            let free_b: Vec<bool> = idx.iter().map(|&i| free[i]).collect();
-            let Some((out, target)) = training_forward(
-                &model,
-                &gws,
-                &data,
-                &batch,
-                &free_b,
-                cfg.forecaster.lambda_m,
-                &protocol,
-                &device,
-            )?
+            let Some(step) = batch_gradient(&model, idx, cfg.shards.max(1), threads, &inputs)?
             else {
                 continue;
             };
-            let mask = Tensor::<1>::from_data(
-                TensorData::new(data.agent_mask.clone(), [data.agent_mask.len()]),
-                &device,
-            );
-            let loss = gaussian_nll(out, target, mask);
-            let value: f32 = loss.clone().into_scalar();
+            let value = step.loss;
             if !value.is_finite() {
                 if let Some(b) = &bar {
                     b.abandon();
@@ -341,11 +320,10 @@ pub fn train(
                     kept,
                 });
             }
-            let grads = loss.backward();
-            let mut gp = GradientsParams::from_grads(grads, &model);
+            let mut gp = step.grads;
             clip_global_norm(&model, &mut gp, cfg.clip_global_norm);
             model = optim.step(cfg.lr, model, gp);
-            let agents: f64 = data.agent_mask.iter().map(|&m| m as f64).sum();
+            let agents = step.agents;
             loss_sum += value as f64 * agents;
             loss_n += agents;
             windows_done += idx.len();

@@ -8,6 +8,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod lock;
 pub mod r#loop;
+pub mod shards;
 pub mod step;
 
 pub use checkpoint::{EpochRecord, RunInfo, TrainState, open_run};
