@@ -1,5 +1,6 @@
 //! The integration tests, one module per pipeline stage (ripgrep's layout).
 
+mod anticipation;
 mod calibrate;
 mod checkpoint;
 mod ci;

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::{FitRound, Targets, targets_of};
-use crate::data::stats::crowd_stats;
+use crate::data::stats::{CrowdStats, crowd_stats};
 use crate::scenario::{ScenarioError, ScenarioSpec, limits_of, parse_scenario_with};
 use crate::sim::{SimError, simulate};
 
@@ -32,7 +32,9 @@ impl CalibrateError {
 const SCALE_RANGE: (f64, f64) = (0.5, 3.0);
 
 /// How far a round landed from the real figures: the sum of |ln(synthetic / real)| over the
-/// three (a missing figure counts as far).
+/// three, each ratio kept within 1/100 and 100, so a missing figure counts as far as a
+/// hundredfold miss (it counted 1, less than a 0.3 % standing share against a real 5.5 %,
+/// and such a round could win).
 fn miss(real: &Targets, got: &Targets) -> f64 {
     [
         (real.walking_p50_m_s, got.walking_p50_m_s),
@@ -41,9 +43,11 @@ fn miss(real: &Targets, got: &Targets) -> f64 {
     ]
     .iter()
     .map(|&(r, g)| match (r > 0.0, g > 0.0) {
-        (true, true) => (g / r).ln().abs(),
         (false, false) => 0.0,
-        _ => 1.0,
+        (true, _) | (_, true) => {
+            let ratio = if r > 0.0 { g / r } else { f64::INFINITY };
+            ratio.clamp(0.01, 100.0).ln().abs()
+        }
     })
     .sum()
 }
@@ -53,28 +57,29 @@ fn miss(real: &Targets, got: &Targets) -> f64 {
 /// real / synthetic walkers per frame (people per frame less the `standing` people, who do not
 /// depend on it) and the dwelling factor by real / synthetic standing share. Returns the
 /// scenario of the round that came closest ([`miss`]): a scenario that was simulated and
-/// measured, never an extrapolation (a correction can overshoot in a crowded scene), and every
-/// round's figures.
+/// measured, never an extrapolation (a correction can overshoot in a crowded scene), that
+/// round's crowd statistics, and every round's figures.
 pub fn fit(
     build: &dyn Fn([f64; 3]) -> ScenarioSpec,
     real: Targets,
     standing: f64,
     rounds: usize,
     path: &Path,
-) -> Result<(ScenarioSpec, Vec<FitRound>), CalibrateError> {
+) -> Result<(ScenarioSpec, CrowdStats, Vec<FitRound>), CalibrateError> {
     let mut f = [1.0f64; 3];
     let mut out: Vec<FitRound> = Vec::new();
-    let mut best: Option<(f64, [f64; 3])> = None;
+    let mut best: Option<(f64, [f64; 3], CrowdStats)> = None;
     let clamp = |x: f64| x.clamp(SCALE_RANGE.0, SCALE_RANGE.1);
     for _ in 0..rounds.max(1) {
         let spec = build(f);
         let bytes = serde_json::to_vec(&spec).unwrap_or_default();
         let sc = parse_scenario_with(path, &bytes, &limits_of(false))?;
         let sim = simulate(&sc, &mut |_, _| {})?;
-        let got = targets_of(&crowd_stats(&[sim.recording]));
+        let stats = crowd_stats(&[sim.recording]);
+        let got = targets_of(&stats);
         let m = miss(&real, &got);
-        if best.is_none_or(|(b, _)| m < b) {
-            best = Some((m, f));
+        if best.as_ref().is_none_or(|b| m < b.0) {
+            best = Some((m, f, stats));
         }
         out.push(FitRound {
             speed_scale: f[0],
@@ -97,6 +102,27 @@ pub fn fit(
             f[2] = clamp(f[2] * real.standing_share / got.standing_share);
         }
     }
-    let chosen = best.map_or([1.0; 3], |b| b.1);
-    Ok((build(chosen), out))
+    let (_, chosen, stats) = best.expect("at least one round");
+    Ok((build(chosen), stats, out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Targets, miss};
+
+    #[test]
+    fn a_missing_figure_counts_as_a_hundredfold_miss() {
+        let t = |w: f64, p: f64, s: f64| Targets {
+            walking_p50_m_s: w,
+            people_per_frame: p,
+            standing_share: s,
+        };
+        let real = t(1.5, 4.6, 0.055);
+        assert_eq!(miss(&real, &real), 0.0);
+        let none = miss(&real, &t(1.5, 4.6, 0.0));
+        let few = miss(&real, &t(1.5, 4.6, 0.003));
+        assert!((none - 100f64.ln()).abs() < 1e-12, "{none}");
+        assert!(few < none, "{few} vs {none}");
+        assert!((miss(&t(1.5, 4.6, 0.0), &t(1.5, 4.6, 0.2)) - 100f64.ln()).abs() < 1e-12);
+    }
 }

@@ -23,12 +23,17 @@
 //! speeds are scaled by real / synthetic median walking speed, the arrival rates by real /
 //! synthetic walkers in view, the dwelling share by real / synthetic standing share, for a few
 //! rounds (avoidance and crowding slow walkers below their desired speed, so the measured
-//! figures alone miss); the round that came closest is written.
+//! figures alone miss); the round that came closest is kept. The fit is run with each of two
+//! **avoidances** ([`avoidance`]: the elliptical repulsion, or a weak one with anticipation),
+//! and the one whose walking motion (turning, acceleration, straightness, spacing) is closer to
+//! the real recording is written.
 //! Nothing is tuned on a train/val/test split: calibration reads the whole recording of the
 //! scene, which is what `bench stats` compares against.
 
+pub mod avoidance;
 pub mod fit;
 pub mod regions;
+pub mod spec;
 pub mod tracks;
 
 pub use fit::CalibrateError;
@@ -38,10 +43,8 @@ use serde::Serialize;
 use crate::data::Recording;
 use crate::data::stats::{CrowdStats, STANDING_BELOW_M_S, crowd_stats, quantile_sorted};
 use crate::geometry::{ObstacleSpec, Point};
-use crate::scenario::spec::{
-    BoundsSpec, DwellSpec, FlowSpec, GroupSpec, PauseSpec, RegionSpec, ScenarioSpec,
-    SimulationSpec, SocialForceSpec, SpeedSpec, StandingGroupSpec,
-};
+use crate::scenario::spec::ScenarioSpec;
+use avoidance::{Avoidance, AvoidanceTrial};
 use regions::{cluster, nearest, rect_of};
 use tracks::{DWELL_FROM_S, Stop, Track, companion_groups, stops_of, tracks_of, walking_speed};
 
@@ -135,7 +138,10 @@ pub struct Calibration {
     /// The real recordings' crowd statistics the targets were read from.
     #[serde(skip)]
     pub real_stats: CrowdStats,
+    /// The rounds of the chosen avoidance's fit.
     pub fit: Vec<FitRound>,
+    /// Both avoidances' fits, the chosen one marked ([`avoidance`]).
+    pub avoidance: Vec<AvoidanceTrial>,
 }
 
 fn round_to(x: f64, step: f64) -> f64 {
@@ -380,97 +386,6 @@ fn standing_places(tracks: &[Track], standers: &[usize], recorded_s: f64) -> Vec
         .collect()
 }
 
-/// The scenario of `measured` with the fit's three factors applied.
-pub fn scenario_spec(
-    name: &str,
-    description: String,
-    real: &str,
-    seed: u64,
-    measured: &Measured,
-    obstacles: Vec<ObstacleSpec>,
-    [speed_scale, rate_scale, dwell_scale]: [f64; 3],
-) -> ScenarioSpec {
-    let v = measured.view;
-    let r3 = |x: f64| round_to(x, 0.001);
-    let flows = measured
-        .flows
-        .iter()
-        .enumerate()
-        .map(|(i, f)| FlowSpec {
-            label: Some(format!("flow_{i}")),
-            origin: RegionSpec {
-                rect: Some(f.origin),
-                door: None,
-            },
-            destination: RegionSpec {
-                rect: Some(f.destination),
-                door: None,
-            },
-            rate_per_min: Some(r3(f.rate_per_min * rate_scale)),
-            initial_count: None,
-            initial_region: None,
-            speed: Some(SpeedSpec {
-                mean_m_s: Some(r3((f.speed_mean_m_s * speed_scale).clamp(0.4, 2.4))),
-                std_m_s: Some(r3(f.speed_std_m_s)),
-            }),
-            radius_m: None,
-            groups: (f.group_fraction > 0.0).then(|| GroupSpec {
-                fraction: r3(f.group_fraction),
-                size: [2, f.group_max],
-            }),
-            dwell: (f.dwell_fraction > 0.0 && !f.dwell_spots.is_empty()).then(|| DwellSpec {
-                fraction: r3((f.dwell_fraction * dwell_scale).min(1.0)),
-                spots: f.dwell_spots.clone(),
-                spread_m: None,
-                duration_s: f.dwell_s,
-            }),
-            pauses: (f.pause_rate_per_min > 0.0).then(|| PauseSpec {
-                rate_per_min: r3(f.pause_rate_per_min),
-                duration_s: f.pause_s,
-            }),
-        })
-        .collect();
-    ScenarioSpec {
-        schema: Some("../scenario.schema.json".into()),
-        name: name.to_string(),
-        description: Some(description),
-        seed,
-        bounds: BoundsSpec {
-            min: [v[0], v[1]],
-            max: [v[2], v[3]],
-        },
-        real: Some(real.to_string()),
-        obstacles,
-        flows,
-        standing_groups: measured
-            .standing
-            .iter()
-            .map(|&(center, count)| StandingGroupSpec {
-                center,
-                count,
-                spread_m: None,
-                radius_m: None,
-            })
-            .collect(),
-        // Real bodies do not overlap: the overlap bound is on (sim::contact).
-        social_force: SocialForceSpec {
-            separate_bodies: Some(true),
-            ..Default::default()
-        },
-        simulation: SimulationSpec {
-            dt_s: None,
-            warmup_s: Some(60.0),
-            duration_s: Some(round_to(measured.recorded_s, 1.0).clamp(60.0, 3600.0)),
-            record_step_s: None,
-            stuck_after_s: None,
-            position_noise_m: (measured.noise_m >= NOISE_FROM_M)
-                .then(|| round_to(measured.noise_m, 0.001)),
-        },
-        split: Default::default(),
-        protocol: Default::default(),
-    }
-}
-
 /// The fit's figures of a set of crowd statistics.
 pub fn targets_of(st: &CrowdStats) -> Targets {
     let speed = st.get("speed_m_s").map(|s| &s.sorted[..]).unwrap_or(&[]);
@@ -511,9 +426,9 @@ pub fn calibrate(
     }
     let real_stats = crowd_stats(recordings);
     let real = targets_of(&real_stats);
-    let describe = |[speed, rate, dwell]: [f64; 3]| {
+    let describe = |[speed, rate, dwell]: [f64; 3], avoidance: Avoidance| {
         format!(
-            "Calibrated by `bench calibrate --scene {}` (crowdbench {}) from {}: {} flows between the regions where the real walkers appear and vanish ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} standing places, annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}.",
+            "Calibrated by `bench calibrate --scene {}` (crowdbench {}) from {}: {} flows between the regions where the real walkers appear and vanish ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} standing places, annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real).",
             req.scene,
             crate::VERSION,
             req.source,
@@ -525,26 +440,46 @@ pub fn calibrate(
             real.walking_p50_m_s,
             real.people_per_frame,
             real.standing_share,
+            avoidance.describe(),
         )
     };
     let standing: f64 = measured.standing.iter().map(|s| s.1 as f64).sum();
-    let build = |factors: [f64; 3]| {
-        scenario_spec(
-            req.name,
-            describe(factors),
-            req.scene,
-            req.seed,
-            &measured,
-            obstacles.clone(),
-            factors,
-        )
-    };
-    let (spec, rounds) = fit::fit(&build, real, standing, req.rounds, req.path)?;
+    let mut trials = Vec::new();
+    let mut best: Option<(f64, ScenarioSpec, Vec<FitRound>)> = None;
+    for avoidance in Avoidance::ALL {
+        let build = |factors: [f64; 3]| {
+            spec::scenario_spec(
+                req.name,
+                describe(factors, avoidance),
+                req.scene,
+                req.seed,
+                &measured,
+                obstacles.clone(),
+                (factors, avoidance),
+            )
+        };
+        let (spec, stats, rounds) = fit::fit(&build, real, standing, req.rounds, req.path)?;
+        let motion = avoidance::motion_miss(&real_stats, &stats);
+        trials.push(AvoidanceTrial {
+            avoidance,
+            fit_miss: rounds.iter().map(|r| r.miss).fold(f64::INFINITY, f64::min),
+            motion_miss: motion,
+            chosen: false,
+        });
+        if best.as_ref().is_none_or(|b| motion < b.0) {
+            best = Some((motion, spec, rounds));
+        }
+    }
+    let (motion, spec, rounds) = best.expect("two avoidances tried");
+    for t in &mut trials {
+        t.chosen = t.motion_miss == motion;
+    }
     Ok(Calibration {
         spec,
         measured,
         real,
         real_stats,
         fit: rounds,
+        avoidance: trials,
     })
 }

@@ -101,7 +101,20 @@ fn summary(c: &Calibration) -> String {
             x.walking_p50_m_s, x.people_per_frame, x.standing_share
         )
     };
-    s.push_str(&format!("\nfit (real: {}):\n", t(&c.real)));
+    s.push_str("\navoidance (each fitted; motion miss: sum of W1/σ over turning, acceleration, straightness and neighbour distance):\n");
+    for a in &c.avoidance {
+        s.push_str(&format!(
+            "  {}: fit miss {:.3}, motion miss {:.3}{}\n",
+            a.avoidance.name(),
+            a.fit_miss,
+            a.motion_miss,
+            if a.chosen { "  (written)" } else { "" }
+        ));
+    }
+    s.push_str(&format!(
+        "\nfit of the written one (real: {}):\n",
+        t(&c.real)
+    ));
     for (k, f) in c.fit.iter().enumerate() {
         s.push_str(&format!(
             "  round {}: speed × {:.3}, rate × {:.3}, dwelling × {:.3} → {} (miss {:.3})\n",
@@ -167,6 +180,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
             "scenario": out,
             "measured": c.measured,
             "fit": c.fit,
+            "avoidance": c.avoidance,
             "real": c.real,
             "real_stats": c.real_stats.stats,
         });

@@ -158,6 +158,12 @@ pub struct SocialForce {
     pub hold_push_m_s2: f64,
     /// Push overlapping bodies apart after each step ([`crate::sim::contact`]).
     pub separate_bodies: bool,
+    /// Anticipatory avoidance ([`crate::sim::forces::anticipation`]); `k = 0`: off.
+    pub anticipation_k_m2_s2: f64,
+    pub anticipation_t0_s: f64,
+    pub anticipation_horizon_s: f64,
+    pub anticipation_range_m: f64,
+    pub anticipation_max_m_s2: f64,
 }
 
 impl Default for SocialForce {
@@ -177,6 +183,11 @@ impl Default for SocialForce {
             hold_slack_m: 0.3,
             hold_push_m_s2: 1.5,
             separate_bodies: false,
+            anticipation_k_m2_s2: 0.0,
+            anticipation_t0_s: 3.0,
+            anticipation_horizon_s: 4.0,
+            anticipation_range_m: 5.0,
+            anticipation_max_m_s2: 5.0,
         }
     }
 }

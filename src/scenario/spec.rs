@@ -214,6 +214,24 @@ pub struct SocialForceSpec {
     /// crowd's pushing [false].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub separate_bodies: Option<bool>,
+    /// Anticipatory avoidance (the power law of Karamouzas et al. 2014): strength k of the
+    /// time-to-collision energy k/τ²·exp(−τ/τ0), m²/s²; 0 switches it off (only the elliptical
+    /// repulsion then) [0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anticipation_k_m2_s2: Option<f64>,
+    /// Time scale τ0 of the anticipation's exponential cut-off, s [3].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anticipation_t0_s: Option<f64>,
+    /// Collisions further ahead than this are not anticipated, s [4].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anticipation_horizon_s: Option<f64>,
+    /// Neighbours farther than this are not anticipated, m (at least the elliptical
+    /// repulsion's 2.5 m cut-off) [5].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anticipation_range_m: Option<f64>,
+    /// Cap on one neighbour's anticipation acceleration, m/s² [5].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anticipation_max_m_s2: Option<f64>,
 }
 
 /// Simulation timing.

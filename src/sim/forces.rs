@@ -1,4 +1,4 @@
-//! The social-force terms (Helbing & Molnár 1995), each a small pure function of plain
+//! The social-force terms (Helbing & Molnár 1995; anticipation after Karamouzas et al. 2014), each a small pure function of plain
 //! vectors so it can be tested on its own. Accelerations in m/s² (unit mass).
 
 /// A 2-D vector in metres (or m/s, m/s²).
@@ -67,6 +67,62 @@ pub fn ped_repulsion(r: V2, step: V2, v0_m2_s2: f64, sigma_m: f64) -> V2 {
     }
     let k = v0_m2_s2 / sigma_m * (-b / sigma_m).exp() * s / (4.0 * b);
     scale(grad, k)
+}
+
+/// Time to collision of two discs (Karamouzas, Skinner & Guy 2014): the first `t ≥ 0` at which
+/// `|x + v·t| = r`, for `x = x_α − x_β`, `v = v_α − v_β` and the summed radii `r`; `None` when
+/// they never touch on their current velocities or already overlap (contact, not anticipation,
+/// handles that). Also returns the discriminant's root `√D` (for the force's gradient).
+#[inline]
+pub fn time_to_collision(x: V2, v: V2, r: f64) -> Option<(f64, f64)> {
+    let c = dot(x, x) - r * r;
+    let a = dot(v, v);
+    // b > 0: approaching.
+    let b = -dot(x, v);
+    if c <= 0.0 || a < 1e-12 || b <= 0.0 {
+        return None;
+    }
+    let disc = b * b - a * c;
+    if disc <= 0.0 {
+        return None;
+    }
+    let sd = disc.sqrt();
+    let tau = (b - sd) / a;
+    (tau > 0.0).then_some((tau, sd))
+}
+
+/// Anticipatory avoidance, the power law of Karamouzas et al. (2014, PRL 113, 238701): the
+/// interaction energy `E(τ) = k/τ² · exp(−τ/τ0)` of the time to collision `τ`
+/// ([`time_to_collision`]), and the avoidance acceleration `−∇_v E`. With `∇_v τ = τ(x + vτ)/√D`
+/// it is `k·exp(−τ/τ0)·(2/τ + 1/τ0)·(x + vτ)/(τ√D)`: along the relative position at the moment
+/// of contact, away from it, strong for imminent collisions and vanishing for pairs that walk
+/// side by side (no relative velocity, no collision) or apart. Zero beyond `horizon_s`; the
+/// magnitude is capped at `max_m_s2` (the energy diverges at grazing contacts, √D → 0).
+#[inline]
+pub fn anticipation(
+    x: V2,
+    v: V2,
+    r: f64,
+    k_m2_s2: f64,
+    t0_s: f64,
+    horizon_s: f64,
+    max_m_s2: f64,
+) -> V2 {
+    let Some((tau, sd)) = time_to_collision(x, v, r) else {
+        return [0.0, 0.0];
+    };
+    if tau > horizon_s {
+        return [0.0, 0.0];
+    }
+    let at_contact = add(x, scale(v, tau));
+    let k = k_m2_s2 * (-tau / t0_s).exp() * (2.0 / tau + 1.0 / t0_s) / (tau * sd);
+    let f = scale(at_contact, k);
+    let n = norm(f);
+    if n > max_m_s2 {
+        scale(f, max_m_s2 / n)
+    } else {
+        f
+    }
 }
 
 /// Field-of-view weight: 1 when the other pedestrian (in direction `to_other` from α) lies
@@ -197,6 +253,47 @@ mod tests {
         ];
         let f = ped_repulsion(r, y, 2.1, 0.3);
         assert!(close(f, g, 1e-6), "analytic {f:?} numeric {g:?}");
+    }
+
+    #[test]
+    fn time_to_collision_of_a_head_on_pair() {
+        // 4 m apart, closing at 2.6 m/s, radii 0.25 + 0.25: contact after (4 − 0.5)/2.6 s.
+        let (tau, _) = time_to_collision([4.0, 0.0], [-2.6, 0.0], 0.5).expect("collide");
+        assert!((tau - 3.5 / 2.6).abs() < 1e-12, "{tau}");
+        // Walking apart, side by side at the same velocity, missing by more than r: none.
+        assert!(time_to_collision([-4.0, 0.0], [-2.6, 0.0], 0.5).is_none());
+        assert!(time_to_collision([0.0, 0.6], [0.0, 0.0], 0.5).is_none());
+        assert!(time_to_collision([4.0, 0.6], [-2.6, 0.0], 0.5).is_none());
+        // Already overlapping: contact's business.
+        assert!(time_to_collision([0.3, 0.0], [-1.0, 0.0], 0.5).is_none());
+    }
+
+    #[test]
+    fn anticipation_is_minus_the_energy_gradient_and_spares_side_by_side_walkers() {
+        let (k, t0) = (1.5, 3.0);
+        let (x, v, r) = ([3.0, 0.4], [-2.0, -0.1], 0.5);
+        let energy = |v: V2| {
+            let (tau, _) = time_to_collision(x, v, r).expect("collide");
+            k / (tau * tau) * (-tau / t0).exp()
+        };
+        let h = 1e-6;
+        let g = [
+            -(energy([v[0] + h, v[1]]) - energy([v[0] - h, v[1]])) / (2.0 * h),
+            -(energy([v[0], v[1] + h]) - energy([v[0], v[1] - h])) / (2.0 * h),
+        ];
+        let f = anticipation(x, v, r, k, t0, 10.0, 1e9);
+        assert!(close(f, g, 1e-6), "analytic {f:?} numeric {g:?}");
+        // α is above β's path (x has +y): it is pushed up and back.
+        assert!(f[0] > 0.0 && f[1] > 0.0, "{f:?}");
+        // Companions walking side by side: no relative velocity, no force.
+        assert_eq!(
+            anticipation([0.0, 0.6], [0.0, 0.0], r, k, t0, 10.0, 20.0),
+            [0.0, 0.0]
+        );
+        // Beyond the horizon, none; the cap holds for an imminent grazing contact.
+        assert_eq!(anticipation(x, v, r, k, t0, 1.0, 20.0), [0.0, 0.0]);
+        let graze = anticipation([0.6, 0.49], [-1.5, 0.0], r, k, t0, 10.0, 5.0);
+        assert!((norm(graze) - 5.0).abs() < 1e-9, "{graze:?}");
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod dataset;
 pub mod dwell;
 pub mod forces;
 pub mod route;
+pub mod steer;
 pub mod world;
 
 use serde::Serialize;

@@ -96,6 +96,41 @@ pub fn social_force(c: &mut Ctx, s: &ScenarioSpec) -> SocialForce {
             "an acceleration in m/s², 0 ≤ a ≤ 50",
         ),
         separate_bodies: f.separate_bodies.unwrap_or(d.separate_bodies),
+        anticipation_k_m2_s2: c.num(
+            "social_force.anticipation_k_m2_s2",
+            f.anticipation_k_m2_s2,
+            d.anticipation_k_m2_s2,
+            |x| (0.0..=20.0).contains(&x),
+            "an energy scale in m²/s², 0 ≤ k ≤ 20",
+        ),
+        anticipation_t0_s: c.num(
+            "social_force.anticipation_t0_s",
+            f.anticipation_t0_s,
+            d.anticipation_t0_s,
+            |x| x > 0.0 && x <= 30.0,
+            "a time in seconds, 0 < τ0 ≤ 30",
+        ),
+        anticipation_horizon_s: c.num(
+            "social_force.anticipation_horizon_s",
+            f.anticipation_horizon_s,
+            d.anticipation_horizon_s,
+            |x| x > 0.0 && x <= 30.0,
+            "a time in seconds, 0 < t ≤ 30",
+        ),
+        anticipation_range_m: c.num(
+            "social_force.anticipation_range_m",
+            f.anticipation_range_m,
+            d.anticipation_range_m,
+            |x| (crate::sim::world::PED_CUTOFF_M..=20.0).contains(&x),
+            "a distance in metres, 2.5 ≤ d ≤ 20",
+        ),
+        anticipation_max_m_s2: c.num(
+            "social_force.anticipation_max_m_s2",
+            f.anticipation_max_m_s2,
+            d.anticipation_max_m_s2,
+            |x| x > 0.0 && x <= 50.0,
+            "an acceleration in m/s², 0 < a ≤ 50",
+        ),
     }
 }
 

@@ -1,0 +1,105 @@
+//! The avoidance a calibrated scene walks with, chosen per scene by simulation.
+//!
+//! Helbing & Molnár's elliptical repulsion at its usual strength (V0 = 2.1 m²/s²) pushes
+//! companions walking abreast as hard as people about to collide, so in the UCY scenes the
+//! synthetic walkers turned 5–10× as much as the real ones when a neighbour was within 0.75 m.
+//! A weak repulsion (V0 = 0.25) with the power-law anticipation ([`crate::sim::forces::anticipation`],
+//! k = 0.5 m²/s², at most 1 m/s² per neighbour), which leaves walkers on parallel paths alone,
+//! brought those turns close to real there (README, "Calibrated scenes"; the constants from a
+//! grid of V0 ∈ {0.1, 0.25, 0.5, 2.1}, k ∈ {0, 0.5, 1, 1.5} and caps of 0.5–5 m/s² on the
+//! calibrated univ and zara2 against their whole recordings). In the BIWI scenes the annotation
+//! noise dominates the turning, and the strong repulsion matched their spacing better. So the
+//! calibration fits the scene with each avoidance and keeps the one whose walking motion is
+//! closer to the real recording ([`motion_miss`]).
+
+use serde::Serialize;
+
+use crate::data::stats::{CrowdStats, compare};
+use crate::scenario::spec::SocialForceSpec;
+
+/// The avoidance of a calibrated scene. Both switch the overlap bound on: real bodies do not
+/// overlap.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Avoidance {
+    /// Helbing & Molnár's elliptical repulsion at its default strength.
+    Repulsion,
+    /// A weak repulsion with the power-law anticipation.
+    Anticipation,
+}
+
+impl Avoidance {
+    pub const ALL: [Avoidance; 2] = [Avoidance::Repulsion, Avoidance::Anticipation];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Avoidance::Repulsion => "repulsion",
+            Avoidance::Anticipation => "anticipation",
+        }
+    }
+
+    /// The scenario's `social_force` section.
+    pub fn social_force(self) -> SocialForceSpec {
+        let bound = SocialForceSpec {
+            separate_bodies: Some(true),
+            ..Default::default()
+        };
+        match self {
+            Avoidance::Repulsion => bound,
+            Avoidance::Anticipation => SocialForceSpec {
+                ped_v0_m2_s2: Some(0.25),
+                anticipation_k_m2_s2: Some(0.5),
+                anticipation_max_m_s2: Some(1.0),
+                ..bound
+            },
+        }
+    }
+
+    /// For the scenario's description.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Avoidance::Repulsion => "Helbing–Molnár repulsion",
+            Avoidance::Anticipation => {
+                "weak repulsion (V0 0.25 m²/s²) with power-law anticipation (k 0.5 m²/s²)"
+            }
+        }
+    }
+}
+
+/// The statistics of walking motion the avoidance shapes: turning (overall and in every
+/// nearest-neighbour band), acceleration, straightness and the nearest neighbour's distance.
+pub const MOTION_STATS: [&str; 9] = [
+    "turn_deg",
+    "turn_deg_nn_lt_0.5",
+    "turn_deg_nn_0.5_0.75",
+    "turn_deg_nn_0.75_1",
+    "turn_deg_nn_1_2",
+    "turn_deg_nn_gt_2",
+    "accel_m_s2",
+    "straightness_8s",
+    "nn_dist_m",
+];
+
+/// Sum of W1/σ(real) over [`MOTION_STATS`] (a statistic missing on one side counts 1).
+pub fn motion_miss(real: &CrowdStats, got: &CrowdStats) -> f64 {
+    let d = compare(real, got);
+    MOTION_STATS
+        .iter()
+        .map(|name| {
+            d.iter()
+                .find(|x| x.name == *name)
+                .and_then(|x| x.w1_over_sigma)
+                .unwrap_or(1.0)
+        })
+        .sum()
+}
+
+/// One avoidance the calibration fitted: its fit's miss (speed, rate, standing) and its
+/// motion's miss; the written scenario is the trial with the smaller motion miss.
+#[derive(Debug, Clone, Serialize)]
+pub struct AvoidanceTrial {
+    pub avoidance: Avoidance,
+    pub fit_miss: f64,
+    pub motion_miss: f64,
+    pub chosen: bool,
+}

@@ -1,0 +1,97 @@
+//! The scenario file a calibration writes: the measured flows, stops and standing places with
+//! the fit's factors applied.
+
+use super::avoidance::Avoidance;
+use super::{Measured, NOISE_FROM_M, round_to};
+use crate::geometry::ObstacleSpec;
+use crate::scenario::spec::{
+    BoundsSpec, DwellSpec, FlowSpec, GroupSpec, PauseSpec, RegionSpec, ScenarioSpec,
+    SimulationSpec, SpeedSpec, StandingGroupSpec,
+};
+
+/// The scenario of `measured` with the fit's three factors and the avoidance applied.
+pub fn scenario_spec(
+    name: &str,
+    description: String,
+    real: &str,
+    seed: u64,
+    measured: &Measured,
+    obstacles: Vec<ObstacleSpec>,
+    ([speed_scale, rate_scale, dwell_scale], avoidance): ([f64; 3], Avoidance),
+) -> ScenarioSpec {
+    let v = measured.view;
+    let r3 = |x: f64| round_to(x, 0.001);
+    let flows = measured
+        .flows
+        .iter()
+        .enumerate()
+        .map(|(i, f)| FlowSpec {
+            label: Some(format!("flow_{i}")),
+            origin: RegionSpec {
+                rect: Some(f.origin),
+                door: None,
+            },
+            destination: RegionSpec {
+                rect: Some(f.destination),
+                door: None,
+            },
+            rate_per_min: Some(r3(f.rate_per_min * rate_scale)),
+            initial_count: None,
+            initial_region: None,
+            speed: Some(SpeedSpec {
+                mean_m_s: Some(r3((f.speed_mean_m_s * speed_scale).clamp(0.4, 2.4))),
+                std_m_s: Some(r3(f.speed_std_m_s)),
+            }),
+            radius_m: None,
+            groups: (f.group_fraction > 0.0).then(|| GroupSpec {
+                fraction: r3(f.group_fraction),
+                size: [2, f.group_max],
+            }),
+            dwell: (f.dwell_fraction > 0.0 && !f.dwell_spots.is_empty()).then(|| DwellSpec {
+                fraction: r3((f.dwell_fraction * dwell_scale).min(1.0)),
+                spots: f.dwell_spots.clone(),
+                spread_m: None,
+                duration_s: f.dwell_s,
+            }),
+            pauses: (f.pause_rate_per_min > 0.0).then(|| PauseSpec {
+                rate_per_min: r3(f.pause_rate_per_min),
+                duration_s: f.pause_s,
+            }),
+        })
+        .collect();
+    ScenarioSpec {
+        schema: Some("../scenario.schema.json".into()),
+        name: name.to_string(),
+        description: Some(description),
+        seed,
+        bounds: BoundsSpec {
+            min: [v[0], v[1]],
+            max: [v[2], v[3]],
+        },
+        real: Some(real.to_string()),
+        obstacles,
+        flows,
+        standing_groups: measured
+            .standing
+            .iter()
+            .map(|&(center, count)| StandingGroupSpec {
+                center,
+                count,
+                spread_m: None,
+                radius_m: None,
+            })
+            .collect(),
+        social_force: avoidance.social_force(),
+        simulation: SimulationSpec {
+            dt_s: None,
+            warmup_s: Some(60.0),
+            duration_s: Some(round_to(measured.recorded_s, 1.0).clamp(60.0, 3600.0)),
+            record_step_s: None,
+            stuck_after_s: None,
+            position_noise_m: (measured.noise_m >= NOISE_FROM_M)
+                .then(|| round_to(measured.noise_m, 0.001)),
+        },
+        split: Default::default(),
+        protocol: Default::default(),
+    }
+}
