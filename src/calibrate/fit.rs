@@ -46,7 +46,12 @@ fn miss(real: &Targets, got: &Targets) -> f64 {
         (false, false) => 0.0,
         (true, _) | (_, true) => {
             let ratio = if r > 0.0 { g / r } else { f64::INFINITY };
-            ratio.clamp(0.01, 100.0).ln().abs()
+            if ratio.is_nan() {
+                // A figure that could not be measured is as far as it gets.
+                100f64.ln()
+            } else {
+                ratio.clamp(0.01, 100.0).ln().abs()
+            }
         }
     })
     .sum()
@@ -124,5 +129,6 @@ mod tests {
         assert!((none - 100f64.ln()).abs() < 1e-12, "{none}");
         assert!(few < none, "{few} vs {none}");
         assert!((miss(&t(1.5, 4.6, 0.0), &t(1.5, 4.6, 0.2)) - 100f64.ln()).abs() < 1e-12);
+        assert!((miss(&real, &t(f64::NAN, 4.6, 0.055)) - 100f64.ln()).abs() < 1e-12);
     }
 }

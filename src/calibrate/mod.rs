@@ -445,8 +445,8 @@ pub fn calibrate(
     };
     let standing: f64 = measured.standing.iter().map(|s| s.1 as f64).sum();
     let mut trials = Vec::new();
-    let mut best: Option<(f64, ScenarioSpec, Vec<FitRound>)> = None;
-    for avoidance in Avoidance::ALL {
+    let mut best: Option<(usize, f64, ScenarioSpec, Vec<FitRound>)> = None;
+    for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
         let build = |factors: [f64; 3]| {
             spec::scenario_spec(
                 req.name,
@@ -466,14 +466,13 @@ pub fn calibrate(
             motion_miss: motion,
             chosen: false,
         });
-        if best.as_ref().is_none_or(|b| motion < b.0) {
-            best = Some((motion, spec, rounds));
+        // Strictly smaller: a tie keeps the first (the repulsion).
+        if best.as_ref().is_none_or(|b| motion < b.1) {
+            best = Some((k, motion, spec, rounds));
         }
     }
-    let (motion, spec, rounds) = best.expect("two avoidances tried");
-    for t in &mut trials {
-        t.chosen = t.motion_miss == motion;
-    }
+    let (chosen, _, spec, rounds) = best.expect("two avoidances tried");
+    trials[chosen].chosen = true;
     Ok(Calibration {
         spec,
         measured,

@@ -184,30 +184,25 @@ pub fn batch_gradient(
         );
     }
     let replicas: Vec<Forecaster> = parts.iter().map(|_| replica(model)).collect();
-    let results: Vec<ShardResult> = if threads <= 1 {
-        parts
-            .iter()
-            .zip(&replicas)
-            .map(|(part, m)| shard_pass(m, part, inp))
-            .collect()
-    } else {
+    // Up to `threads` parts at a time, in order (the first of each group on this thread).
+    let mut results: Vec<ShardResult> = Vec::with_capacity(parts.len());
+    let jobs: Vec<(&[usize], &Forecaster)> = parts.iter().copied().zip(&replicas).collect();
+    for group in jobs.chunks(threads.max(1)) {
+        if group.len() == 1 {
+            results.push(shard_pass(group[0].1, group[0].0, inp));
+            continue;
+        }
         std::thread::scope(|scope| {
-            let handles: Vec<_> = parts
+            let handles: Vec<_> = group[1..]
                 .iter()
-                .zip(&replicas)
-                .skip(1)
-                .map(|(part, m)| scope.spawn(move || shard_pass(m, part, inp)))
+                .map(|&(part, m)| scope.spawn(move || shard_pass(m, part, inp)))
                 .collect();
-            let first = shard_pass(&replicas[0], parts[0], inp);
-            std::iter::once(first)
-                .chain(
-                    handles
-                        .into_iter()
-                        .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))),
-                )
-                .collect()
-        })
-    };
+            results.push(shard_pass(group[0].1, group[0].0, inp));
+            for h in handles {
+                results.push(h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
+            }
+        });
+    }
     let mut done = Vec::with_capacity(results.len());
     for r in results {
         if let Some(x) = r? {
