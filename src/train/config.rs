@@ -74,8 +74,9 @@ pub struct TrainConfig {
     /// whose gradients are computed on separate model replicas (side by side when threads
     /// allow) and averaged, weighted by agents (`train::shards`). The same step as one pass, up
     /// to rounding; the weights depend on this count, never on the threads. 1: one pass (runs
-    /// written before this field existed).
-    #[serde(default = "one_shard")]
+    /// written before this field existed). Not written when 1, so the config JSON, and with it
+    /// the `config_sha256` of every checkpoint trained before the field existed, is unchanged.
+    #[serde(default = "one_shard", skip_serializing_if = "is_one_shard")]
     pub shards: usize,
     /// Seed of the shuffling, rotations and weight initialisation.
     pub seed: u64,
@@ -83,6 +84,10 @@ pub struct TrainConfig {
 
 fn one_shard() -> usize {
     1
+}
+
+fn is_one_shard(k: &usize) -> bool {
+    *k == 1
 }
 
 impl TrainConfig {
@@ -143,5 +148,24 @@ impl TrainConfig {
                 ..base(fc(8, 16, 8))
             },
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Preset, TrainConfig};
+    use crate::model::ModelName;
+
+    #[test]
+    fn one_shard_is_not_written_so_older_run_digests_still_match() {
+        let mut cfg = TrainConfig::preset(Preset::Default, ModelName::Hho).expect("learned");
+        let one = serde_json::to_value(&cfg).unwrap();
+        assert!(one.get("shards").is_none(), "{one}");
+        let back: TrainConfig = serde_json::from_value(one).unwrap();
+        assert_eq!(back, cfg);
+        cfg.shards = 2;
+        let two = serde_json::to_value(&cfg).unwrap();
+        assert_eq!(two["shards"], 2);
+        assert_eq!(serde_json::from_value::<TrainConfig>(two).unwrap(), cfg);
     }
 }
