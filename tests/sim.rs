@@ -7,7 +7,7 @@ use std::process::Command;
 use crowdbench::data::{Dataset, Part, windows_of};
 use crowdbench::scenario::{Scenario, load_scenario, parse_scenario};
 use crowdbench::sim::dataset::{dataset_files, write_dataset};
-use crowdbench::sim::world::{AgentState, Env, Grid, desired_velocities};
+use crowdbench::sim::steer::{AgentState, Env, Grid, desired_velocities};
 use crowdbench::sim::{SimError, simulate};
 
 fn root() -> PathBuf {

@@ -54,26 +54,25 @@ pub struct TrainArgs {
     pub shards: Option<usize>,
 }
 
+/// `value` if it is at least 1, else the usage error naming `flag` and `what` was expected.
+fn at_least_one(flag: &str, value: usize, what: &str) -> Result<usize, super::UsageError> {
+    if value == 0 {
+        return Err(super::UsageError(format!(
+            "{flag}: found 0, expected at least {what}"
+        )));
+    }
+    Ok(value)
+}
+
 pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
     let ds = Dataset::open(&a.dataset)?;
     ds.scene(&a.scene)?;
     let mut cfg = TrainConfig::preset(a.preset, a.model)?;
     if let Some(e) = a.epochs {
-        if e == 0 {
-            return Err(
-                super::UsageError("--epochs: found 0, expected at least 1 epoch".into()).into(),
-            );
-        }
-        cfg.epochs = e;
+        cfg.epochs = at_least_one("--epochs", e, "1 epoch")?;
     }
     if let Some(b) = a.batch_size {
-        if b == 0 {
-            return Err(super::UsageError(
-                "--batch-size: found 0, expected at least 1 window per batch".into(),
-            )
-            .into());
-        }
-        cfg.batch_size = b;
+        cfg.batch_size = at_least_one("--batch-size", b, "1 window per batch")?;
     }
     if let Some(w) = a.train_windows {
         cfg.train_windows_per_epoch = (w > 0).then_some(w);
@@ -88,12 +87,7 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
         cfg.feed_predicted = p;
     }
     if let Some(k) = a.shards {
-        if k == 0 {
-            return Err(
-                super::UsageError("--shards: found 0, expected at least 1 shard".into()).into(),
-            );
-        }
-        cfg.shards = k;
+        cfg.shards = at_least_one("--shards", k, "1 shard")?;
     }
     let out = a.out.clone().unwrap_or_else(|| {
         run_dir(

@@ -13,7 +13,7 @@ use serde::Serialize;
 use super::{Region, Scenario};
 use crate::error::{Problem, num};
 use crate::sim::route::raster_dims;
-use crate::sim::world::block_dims;
+use crate::sim::steer::block_dims;
 
 /// What a run of a scenario is expected to cost.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -16,7 +16,8 @@ use serde::Serialize;
 
 use crate::data::{Provenance, Recording, Row};
 use crate::scenario::Scenario;
-pub use world::{Simulation, StepMeasure};
+pub use steer::StepMeasure;
+pub use world::Simulation;
 
 /// A run that went wrong.
 #[derive(Debug, thiserror::Error)]
@@ -122,7 +123,7 @@ fn is_zero(n: &u64) -> bool {
 
 impl RunStats {
     fn absorb(&mut self, m: &StepMeasure) {
-        self.penetration_tol_m = world::PENETRATION_TOL_M;
+        self.penetration_tol_m = steer::PENETRATION_TOL_M;
         if m.min_clearance_m.is_finite() {
             self.min_clearance_m = Some(
                 self.min_clearance_m

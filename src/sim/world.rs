@@ -17,10 +17,7 @@ use rapier2d::prelude::{
 
 use super::dwell::{Action, Behaviour};
 use super::forces::{V2, add, norm, scale, sub, unit};
-pub use super::steer::{
-    AgentState, Env, Grid, OBSTACLE_CUTOFF_R, OUT_OF_BOUNDS_M, PED_CUTOFF_M, PENETRATION_TOL_M,
-    StepMeasure, block_dims, desired_velocities,
-};
+use super::steer::{AgentState, Env, Grid, OUT_OF_BOUNDS_M, desired_velocities};
 use super::{RunStats, SimError};
 use crate::data::Row;
 use crate::scenario::{Flow, Rect, Region, Scenario};

@@ -229,7 +229,7 @@ pub fn train(
     let (mut model, mut optim, mut state) = start_or_resume(cfg, &info, run, opts, &device)?;
 
     let show = opts.progress && std::io::stderr().is_terminal();
-    let threads = crate::parallel::worker_count(opts.threads, cfg.shards.max(1));
+    let threads = crate::parallel::worker_count(opts.threads, cfg.shards);
     let (mut trained_windows, mut train_secs) = (0usize, 0.0f64);
     let end = cfg.epochs.min(opts.stop_after_epochs.unwrap_or(usize::MAX));
     while state.finished.is_none() && state.epochs_done < end {
@@ -301,8 +301,7 @@ pub fn train(
         let (mut loss_sum, mut loss_n) = (0.0f64, 0.0f64);
         let mut windows_done = 0usize;
         for (bi, idx) in batches.iter().enumerate() {
-            let Some(step) = batch_gradient(&model, idx, cfg.shards.max(1), threads, &inputs)?
-            else {
+            let Some(step) = batch_gradient(&model, idx, cfg.shards, threads, &inputs)? else {
                 continue;
             };
             let value = step.loss;

@@ -127,11 +127,13 @@ pub struct ShardInputs<'a> {
     pub device: &'a Device,
 }
 
-/// A shard's gradient (by the model's parameter ids), its mean NLL and its agents.
-type ShardResult = Result<Option<(GradientsParams, f32, f64)>, TrainError>;
-
-/// The NLL of one shard on `model`, its gradient and its agents.
-fn shard_pass(model: &Forecaster, idx: &[usize], inp: &ShardInputs<'_>) -> ShardResult {
+/// The NLL of the windows `idx` on `model`, its gradient (by the model's parameter ids) and
+/// their agents.
+fn shard_pass(
+    model: &Forecaster,
+    idx: &[usize],
+    inp: &ShardInputs<'_>,
+) -> Result<Option<BatchGradient>, TrainError> {
     let p = inp.protocol;
     let gws: Vec<GraphWindow<'_>> = idx
         .iter()
@@ -158,10 +160,11 @@ fn shard_pass(model: &Forecaster, idx: &[usize], inp: &ShardInputs<'_>) -> Shard
         inp.device,
     );
     let loss = gaussian_nll(out, target, mask);
-    let value: f32 = loss.clone().into_scalar();
-    let agents: f64 = data.agent_mask.iter().map(|&m| m as f64).sum();
-    let grads = GradientsParams::from_grads(loss.backward(), model);
-    Ok(Some((grads, value, agents)))
+    Ok(Some(BatchGradient {
+        loss: loss.clone().into_scalar(),
+        agents: data.agent_mask.iter().map(|&m| m as f64).sum(),
+        grads: GradientsParams::from_grads(loss.backward(), model),
+    }))
 }
 
 /// The gradient of the batch `idx` in `shards` parts, computed on up to `threads` threads (the
@@ -175,46 +178,39 @@ pub fn batch_gradient(
 ) -> Result<Option<BatchGradient>, TrainError> {
     let parts = split_batch(idx, |i| inp.windows[i].agents.len(), shards);
     if parts.len() == 1 {
-        return Ok(
-            shard_pass(model, idx, inp)?.map(|(grads, loss, agents)| BatchGradient {
-                grads,
-                loss,
-                agents,
-            }),
-        );
+        return shard_pass(model, idx, inp);
     }
     let replicas: Vec<Forecaster> = parts.iter().map(|_| replica(model)).collect();
     // Up to `threads` parts at a time, in order (the first of each group on this thread).
-    let mut results: Vec<ShardResult> = Vec::with_capacity(parts.len());
     let jobs: Vec<(&[usize], &Forecaster)> = parts.iter().copied().zip(&replicas).collect();
+    let mut done = Vec::with_capacity(jobs.len());
     for group in jobs.chunks(threads.max(1)) {
-        if group.len() == 1 {
-            results.push(shard_pass(group[0].1, group[0].0, inp));
-            continue;
-        }
-        std::thread::scope(|scope| {
+        let results: Vec<_> = std::thread::scope(|scope| {
             let handles: Vec<_> = group[1..]
                 .iter()
                 .map(|&(part, m)| scope.spawn(move || shard_pass(m, part, inp)))
                 .collect();
-            results.push(shard_pass(group[0].1, group[0].0, inp));
-            for h in handles {
-                results.push(h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)));
-            }
+            std::iter::once(shard_pass(group[0].1, group[0].0, inp))
+                .chain(
+                    handles
+                        .into_iter()
+                        .map(|h| h.join().unwrap_or_else(|p| std::panic::resume_unwind(p))),
+                )
+                .collect()
         });
-    }
-    let mut done = Vec::with_capacity(results.len());
-    for r in results {
-        if let Some(x) = r? {
-            done.push(x);
+        for r in results {
+            done.extend(r?);
         }
     }
-    let agents: f64 = done.iter().map(|d| d.2).sum();
+    let agents: f64 = done.iter().map(|d| d.agents).sum();
     if done.is_empty() || agents <= 0.0 {
         return Ok(None);
     }
-    let loss = done.iter().map(|d| d.1 as f64 * d.2).sum::<f64>() / agents;
-    let weighted = done.into_iter().map(|(g, _, a)| (g, a / agents)).collect();
+    let loss = done.iter().map(|d| d.loss as f64 * d.agents).sum::<f64>() / agents;
+    let weighted = done
+        .into_iter()
+        .map(|d| (d.grads, d.agents / agents))
+        .collect();
     Ok(Some(BatchGradient {
         grads: weighted_sum(model, weighted),
         loss: loss as f32,

@@ -121,7 +121,7 @@ pub fn social_force(c: &mut Ctx, s: &ScenarioSpec) -> SocialForce {
             "social_force.anticipation_range_m",
             f.anticipation_range_m,
             d.anticipation_range_m,
-            |x| (crate::sim::world::PED_CUTOFF_M..=20.0).contains(&x),
+            |x| (crate::sim::steer::PED_CUTOFF_M..=20.0).contains(&x),
             "a distance in metres, 2.5 ≤ d ≤ 20",
         ),
         anticipation_max_m_s2: c.num(
