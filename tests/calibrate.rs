@@ -77,6 +77,8 @@ fn calibrating_hotel_writes_a_valid_reproducible_scenario_that_matches_the_fit()
     let r = bench(&["calibrate", "--scene", "hotel", "--out", out_s]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let first = std::fs::read(&out).expect("written");
+    // Outside scenarios/ no `$schema` points at a schema that is not there.
+    assert!(!String::from_utf8_lossy(&first).contains("$schema"));
     // The same command again replaces its own file with the same bytes.
     let r = bench(&["calibrate", "--scene", "hotel", "--out", out_s]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));

@@ -98,9 +98,12 @@ fn step_counts_crowds_and_agent_steps_have_limits() {
     let mut v = hotel_like();
     v["flows"][0]["initial_count"] = json!(1_000_000);
     refused(&v, &["people placed at t = 0"]);
-    // 6000 arrivals a minute for ten hours.
+    // 6000 arrivals a minute on every flow for ten hours (hotel_like's flows are walks of a
+    // few seconds each).
     let mut v = hotel_like();
-    v["flows"][0]["rate_per_min"] = json!(6000);
+    for f in v["flows"].as_array_mut().unwrap() {
+        f["rate_per_min"] = json!(6000);
+    }
     v["simulation"]["duration_s"] = json!(36000);
     refused(&v, &["agent-steps"]);
 }

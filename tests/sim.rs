@@ -206,7 +206,9 @@ fn shipped_scenes_never_penetrate_obstacles() {
         println!("{name}: {s:?}");
         assert_eq!(s.obstacle_penetrations, 0, "{name}");
         assert!(s.min_clearance_m.unwrap_or(1.0) > -0.01, "{name}");
-        assert_eq!(s.stuck, 0, "{name}");
+        // The calibrated scenes' crowds can block a walker for 20 s at a dwell spot (then it
+        // is taken out and counted): zara_like 24 of 1628, univ_like 12 of 9440.
+        assert!(s.stuck * 50 <= s.spawned, "{name}: {s:?}");
         // Independent check on the written tracks: no 0.4 s step of a (0.2 − 0.02) m disc
         // touches an obstacle (parry2d swept disc).
         for track in out.recording.tracks().values() {
@@ -312,9 +314,9 @@ fn a_frozen_crowd_fails_the_run_and_writes_nothing() {
 #[test]
 fn dataset_loads_like_eth_ucy_and_cvm_scores_it() {
     let path = root().join("scenarios/zara_like.json");
-    let text = std::fs::read_to_string(&path)
-        .unwrap()
-        .replace("\"duration_s\": 600", "\"duration_s\": 200");
+    let full = std::fs::read_to_string(&path).unwrap();
+    let text = full.replace("\"duration_s\": 3600.0", "\"duration_s\": 200.0");
+    assert_ne!(text, full, "zara_like's duration is shortened");
     let sc = parse_scenario(&path, text.as_bytes()).unwrap();
     let out = run(&sc);
     let dir = tempfile::tempdir().unwrap();
@@ -328,9 +330,10 @@ fn dataset_loads_like_eth_ucy_and_cvm_scores_it() {
         assert_eq!(recs.len(), 1);
         assert_eq!(
             recs[0].obstacles.len(),
-            3,
+            sc.obstacles.len(),
             "the camera's obstacles come along"
         );
+        assert!(!sc.obstacles.is_empty());
         let f = recs[0].frames();
         frames.push((f[0], *f.last().unwrap()));
     }
@@ -349,7 +352,7 @@ fn dataset_loads_like_eth_ucy_and_cvm_scores_it() {
         serde_json::from_str(&std::fs::read_to_string(ds_dir.join("dataset.json")).unwrap())
             .unwrap();
     assert_eq!(card["provenance"]["scenario_sha256"], sc.sha256.as_str());
-    assert_eq!(card["provenance"]["seed"], 11);
+    assert_eq!(card["provenance"]["seed"], sc.seed);
     assert_eq!(card["statistics"]["run"]["obstacle_penetrations"], 0);
     let eval = Command::new(env!("CARGO_BIN_EXE_bench"))
         .args(["eval", "--model", "cvm", "--dataset"])

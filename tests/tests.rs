@@ -24,3 +24,4 @@ mod stats;
 mod stress;
 mod train;
 mod util;
+mod visits;

@@ -14,8 +14,9 @@
 //! - **waiting**: stops of walkers (speed under the standing threshold for 2 steps or more):
 //!   those of [`tracks::DWELL_FROM_S`] or longer become dwells at the clustered stop places
 //!   (share of arrivals, duration range), shorter ones stop-and-go pauses (rate per minute of
-//!   walking); people who barely move in their whole track become standing groups at their
-//!   places, as many as stand there on average;
+//!   walking); people who barely move in their whole track are visitors ([`visits`]): they
+//!   appear at their clustered places at the real rate, stand for the real durations and
+//!   vanish there;
 //! - **annotation noise** ([`tracks::annotation_noise_m`]);
 //! - the overlap bound ([`crate::sim::contact`]) is switched on: real bodies do not overlap.
 //!
@@ -32,21 +33,24 @@
 
 pub mod avoidance;
 pub mod fit;
+pub mod flows;
 pub mod regions;
 pub mod spec;
 pub mod tracks;
+pub mod visits;
 
 pub use fit::CalibrateError;
+pub use flows::MeasuredFlow;
 
 use serde::Serialize;
 
 use crate::data::Recording;
-use crate::data::stats::{CrowdStats, STANDING_BELOW_M_S, crowd_stats, quantile_sorted};
+use crate::data::stats::{CrowdStats, crowd_stats, quantile_sorted};
 use crate::geometry::{ObstacleSpec, Point};
 use crate::scenario::spec::ScenarioSpec;
 use avoidance::{Avoidance, AvoidanceTrial};
 use regions::{cluster, nearest, rect_of};
-use tracks::{DWELL_FROM_S, Stop, Track, companion_groups, stops_of, tracks_of, walking_speed};
+use tracks::{Track, companion_groups, tracks_of};
 
 /// A flow needs at least this many tracks …
 pub const MIN_FLOW_TRACKS: usize = 3;
@@ -65,30 +69,6 @@ pub const NOISE_FROM_M: f64 = 0.02;
 /// Smallest side of an entry/exit region, m.
 pub const REGION_MIN_SIDE_M: f64 = 1.0;
 
-/// What calibration read from one flow's tracks.
-#[derive(Debug, Clone, Serialize)]
-pub struct MeasuredFlow {
-    pub origin: [f64; 4],
-    pub destination: [f64; 4],
-    pub tracks: usize,
-    /// Arrivals (a walking group counts once).
-    pub arrivals: usize,
-    /// Arrivals per minute, scaled for the walkers of no kept flow (see [`measure`]).
-    pub rate_per_min: f64,
-    pub speed_mean_m_s: f64,
-    pub speed_std_m_s: f64,
-    /// Share of arrivals that are groups, and the largest group.
-    pub group_fraction: f64,
-    pub group_max: u32,
-    /// Share of tracks with a dwell, their places and [p10, p90] durations.
-    pub dwell_fraction: f64,
-    pub dwell_spots: Vec<Point>,
-    pub dwell_s: [f64; 2],
-    /// Short stops per minute of walking, and their [p10, p90] durations.
-    pub pause_rate_per_min: f64,
-    pub pause_s: [f64; 2],
-}
-
 /// Everything calibration read from a real scene.
 #[derive(Debug, Clone, Serialize)]
 pub struct Measured {
@@ -100,8 +80,8 @@ pub struct Measured {
     /// Walkers of no kept flow (entry and exit in the same region, or a rare pair).
     pub walkers_left_out: usize,
     pub flows: Vec<MeasuredFlow>,
-    /// Standing places and how many stand there on average.
-    pub standing: Vec<(Point, u32)>,
+    /// Places where people stand a while ([`visits`]).
+    pub visits: Vec<visits::MeasuredVisit>,
     pub noise_m: f64,
     pub noise_samples: usize,
 }
@@ -239,7 +219,7 @@ pub fn measure(recordings: &[Recording]) -> Measured {
         for &w in members {
             kept_time += time_of(w);
         }
-        flows.push(measure_flow(
+        flows.push(flows::measure_flow(
             &tracks,
             &walkers,
             members,
@@ -257,7 +237,7 @@ pub fn measure(recordings: &[Recording]) -> Measured {
             f.rate_per_min *= all_time / kept_time;
         }
     }
-    let standing = standing_places(&tracks, &standers, recorded_s);
+    let visits = visits::visits(&tracks, &standers, recorded_s, view);
     Measured {
         view,
         recorded_s,
@@ -266,124 +246,10 @@ pub fn measure(recordings: &[Recording]) -> Measured {
         standers: standers.len(),
         walkers_left_out: walkers.len() - kept,
         flows,
-        standing,
+        visits,
         noise_m,
         noise_samples,
     }
-}
-
-fn measure_flow(
-    tracks: &[Track],
-    walkers: &[usize],
-    members: &[usize],
-    group_of: &[usize],
-    [origin, destination]: [[f64; 4]; 2],
-    recorded_s: f64,
-) -> MeasuredFlow {
-    let ts: Vec<&Track> = members.iter().map(|&w| &tracks[walkers[w]]).collect();
-    // Groups: members sharing a companion group id within this flow.
-    let mut sizes: std::collections::BTreeMap<usize, u32> = Default::default();
-    for &w in members {
-        *sizes.entry(group_of[w]).or_default() += 1;
-    }
-    let arrivals = sizes.len();
-    let groups = sizes.values().filter(|&&s| s >= 2).count();
-    let speeds: Vec<f64> = ts.iter().filter_map(|t| walking_speed(t)).collect();
-    let n = speeds.len().max(1) as f64;
-    let mean = speeds.iter().sum::<f64>() / n;
-    let std = (speeds.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n).sqrt();
-    let stops: Vec<Vec<Stop>> = ts.iter().map(|t| stops_of(t)).collect();
-    let dwells: Vec<Stop> = stops
-        .iter()
-        .flatten()
-        .filter(|s| s.duration_s >= DWELL_FROM_S)
-        .copied()
-        .collect();
-    let pauses: Vec<f64> = stops
-        .iter()
-        .flatten()
-        .filter(|s| s.duration_s < DWELL_FROM_S)
-        .map(|s| s.duration_s)
-        .collect();
-    let with_dwell = stops
-        .iter()
-        .filter(|s| s.iter().any(|x| x.duration_s >= DWELL_FROM_S))
-        .count();
-    let walking_min: f64 = ts
-        .iter()
-        .map(|t| {
-            t.speeds()
-                .iter()
-                .filter(|&&v| v >= STANDING_BELOW_M_S)
-                .count() as f64
-                * t.dt_s
-        })
-        .sum::<f64>()
-        / 60.0;
-    let mut spots: Vec<(usize, Point)> =
-        cluster(&dwells.iter().map(|s| s.at).collect::<Vec<_>>(), 1.0)
-            .into_iter()
-            .map(|c| (c.members.len(), c.center.map(|x| round_to(x, 0.01))))
-            .collect();
-    spots.sort_by_key(|s| std::cmp::Reverse(s.0));
-    spots.truncate(8);
-    MeasuredFlow {
-        origin,
-        destination,
-        tracks: ts.len(),
-        arrivals,
-        rate_per_min: arrivals as f64 / recorded_s.max(1.0) * 60.0,
-        speed_mean_m_s: mean,
-        speed_std_m_s: std.max(0.05),
-        group_fraction: groups as f64 / arrivals.max(1) as f64,
-        group_max: sizes.values().copied().max().unwrap_or(1).clamp(2, 4),
-        dwell_fraction: with_dwell as f64 / ts.len().max(1) as f64,
-        dwell_spots: spots.into_iter().map(|s| s.1).collect(),
-        dwell_s: p10_p90(dwells.iter().map(|s| s.duration_s).collect(), DWELL_FROM_S),
-        pause_rate_per_min: pauses.len() as f64 / walking_min.max(1e-9),
-        pause_s: p10_p90(pauses, 0.8),
-    }
-}
-
-/// Standing places (standers' mean positions clustered within 1.5 m) and how many stand at each:
-/// as many in all as stand on average (the standers' summed time over the recording's length,
-/// rounded), given to the places by the largest remainder of their own averages.
-fn standing_places(tracks: &[Track], standers: &[usize], recorded_s: f64) -> Vec<(Point, u32)> {
-    let at: Vec<Point> = standers
-        .iter()
-        .map(|&i| tracks::mean(&tracks[i].points))
-        .collect();
-    let places: Vec<(Point, f64)> = cluster(&at, 1.5)
-        .into_iter()
-        .map(|c| {
-            let time: f64 = c
-                .members
-                .iter()
-                .map(|&m| tracks[standers[m]].duration_s())
-                .sum();
-            (
-                c.center.map(|x| round_to(x, 0.01)),
-                time / recorded_s.max(1.0),
-            )
-        })
-        .collect();
-    let total = places.iter().map(|p| p.1).sum::<f64>().round() as usize;
-    let mut counts: Vec<u32> = places.iter().map(|p| p.1.floor() as u32).collect();
-    let mut order: Vec<usize> = (0..places.len()).collect();
-    order.sort_by(|&a, &b| {
-        let frac = |i: usize| places[i].1 - places[i].1.floor();
-        frac(b).total_cmp(&frac(a)).then(a.cmp(&b))
-    });
-    let given: usize = counts.iter().map(|&c| c as usize).sum();
-    for &i in order.iter().take(total.saturating_sub(given)) {
-        counts[i] += 1;
-    }
-    places
-        .into_iter()
-        .zip(counts)
-        .filter(|(_, c)| *c > 0)
-        .map(|((p, _), c)| (p, c))
-        .collect()
 }
 
 /// The fit's figures of a set of crowd statistics.
@@ -401,6 +267,8 @@ pub fn targets_of(st: &CrowdStats) -> Targets {
 /// What to calibrate and how.
 #[derive(Debug, Clone)]
 pub struct CalibrateRequest<'a> {
+    /// The command line that writes the scenario (quoted in its description).
+    pub command: &'a str,
     /// The real scene's name (`real` of the scenario).
     pub scene: &'a str,
     /// Name of the scenario written.
@@ -410,6 +278,9 @@ pub struct CalibrateRequest<'a> {
     pub seed: u64,
     /// Fit rounds (0: the raw measurements).
     pub rounds: usize,
+    /// Simulated duration, s (`None`: the real recording's length): a longer run gives the
+    /// same crowd more windows to train and test on.
+    pub duration_s: Option<f64>,
     /// The scenario file's path (named in messages; nothing is written there by this).
     pub path: &'a std::path::Path,
 }
@@ -428,14 +299,15 @@ pub fn calibrate(
     let real = targets_of(&real_stats);
     let describe = |[speed, rate, dwell]: [f64; 3], avoidance: Avoidance| {
         format!(
-            "Calibrated by `bench calibrate --scene {}` (crowdbench {}) from {}: {} flows between the regions where the real walkers appear and vanish ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} standing places, annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real).",
-            req.scene,
+            "Calibrated by `{}` (crowdbench {}) from {}: {} flows between the regions where the real walkers appear and vanish ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real).",
+            req.command,
             crate::VERSION,
             req.source,
             measured.flows.len(),
             measured.walkers - measured.walkers_left_out,
             measured.walkers,
-            measured.standing.len(),
+            measured.visits.len(),
+            measured.standers,
             measured.noise_m,
             real.walking_p50_m_s,
             real.people_per_frame,
@@ -443,12 +315,12 @@ pub fn calibrate(
             avoidance.describe(),
         )
     };
-    let standing: f64 = measured.standing.iter().map(|s| s.1 as f64).sum();
+    let standing: f64 = measured.visits.iter().map(|v| v.mean_standing).sum();
     let mut trials = Vec::new();
     let mut best: Option<(usize, f64, ScenarioSpec, Vec<FitRound>)> = None;
     for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
         let build = |factors: [f64; 3]| {
-            spec::scenario_spec(
+            let mut s = spec::scenario_spec(
                 req.name,
                 describe(factors, avoidance),
                 req.scene,
@@ -456,7 +328,11 @@ pub fn calibrate(
                 &measured,
                 obstacles.clone(),
                 (factors, avoidance),
-            )
+            );
+            if let Some(d) = req.duration_s {
+                s.simulation.duration_s = Some(d);
+            }
+            s
         };
         let (spec, stats, rounds) = fit::fit(&build, real, standing, req.rounds, req.path)?;
         let motion = avoidance::motion_miss(&real_stats, &stats);

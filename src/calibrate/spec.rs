@@ -1,4 +1,4 @@
-//! The scenario file a calibration writes: the measured flows, stops and standing places with
+//! The scenario file a calibration writes: the measured flows, stops and visits with
 //! the fit's factors applied.
 
 use super::avoidance::Avoidance;
@@ -6,7 +6,7 @@ use super::{Measured, NOISE_FROM_M, round_to};
 use crate::geometry::ObstacleSpec;
 use crate::scenario::spec::{
     BoundsSpec, DwellSpec, FlowSpec, GroupSpec, PauseSpec, RegionSpec, ScenarioSpec,
-    SimulationSpec, SpeedSpec, StandingGroupSpec,
+    SimulationSpec, SpeedSpec,
 };
 
 /// The scenario of `measured` with the fit's three factors and the avoidance applied.
@@ -58,6 +58,33 @@ pub fn scenario_spec(
                 duration_s: f.pause_s,
             }),
         })
+        .chain(measured.visits.iter().enumerate().map(|(i, v)| {
+            let square = RegionSpec {
+                rect: Some(v.region),
+                door: None,
+            };
+            FlowSpec {
+                label: Some(format!("visit_{i}")),
+                origin: square.clone(),
+                destination: square,
+                rate_per_min: Some(r3(v.rate_per_min * dwell_scale)),
+                initial_count: None,
+                initial_region: None,
+                speed: None,
+                radius_m: None,
+                groups: (v.group_fraction > 0.0).then(|| GroupSpec {
+                    fraction: r3(v.group_fraction),
+                    size: [2, v.group_max],
+                }),
+                dwell: Some(DwellSpec {
+                    fraction: 1.0,
+                    spots: vec![v.place],
+                    spread_m: None,
+                    duration_s: v.stay_s,
+                }),
+                pauses: None,
+            }
+        }))
         .collect();
     ScenarioSpec {
         schema: Some("../scenario.schema.json".into()),
@@ -71,16 +98,7 @@ pub fn scenario_spec(
         real: Some(real.to_string()),
         obstacles,
         flows,
-        standing_groups: measured
-            .standing
-            .iter()
-            .map(|&(center, count)| StandingGroupSpec {
-                center,
-                count,
-                spread_m: None,
-                radius_m: None,
-            })
-            .collect(),
+        standing_groups: Vec::new(),
         social_force: avoidance.social_force(),
         simulation: SimulationSpec {
             dt_s: None,

@@ -42,6 +42,10 @@ pub struct CalibrateArgs {
     /// the closest round is written.
     #[arg(long, default_value_t = 4)]
     pub rounds: usize,
+    /// Simulated seconds (60–3600; default: the real recording's length). The crowd is fitted
+    /// at this length; a longer run gives more windows to train and test on.
+    #[arg(long)]
+    pub duration_s: Option<f64>,
     /// Also write the measurements, the fit and the statistics as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -95,6 +99,23 @@ fn summary(c: &Calibration) -> String {
             f.pause_rate_per_min
         ));
     }
+    if !m.visits.is_empty() {
+        s.push_str("\n| visit | place | square | standers | rate /min | groups | stay s | standing on average |\n| --- | --- | --- | ---: | ---: | ---: | --- | ---: |\n");
+    }
+    for (i, v) in m.visits.iter().enumerate() {
+        s.push_str(&format!(
+            "| visit_{i} | [{:.2}, {:.2}] | {} | {} | {:.2} | {:.2} | {:.1}–{:.1} | {:.2} |\n",
+            v.place[0],
+            v.place[1],
+            r(v.region),
+            v.tracks,
+            v.rate_per_min,
+            v.group_fraction,
+            v.stay_s[0],
+            v.stay_s[1],
+            v.mean_standing
+        ));
+    }
     let t = |x: &crate::calibrate::Targets| {
         format!(
             "walking {:.3} m/s, {:.2} people per frame, standing {:.3}",
@@ -129,6 +150,43 @@ fn summary(c: &Calibration) -> String {
     s
 }
 
+/// The command line that writes what `a` asks for, as the description quotes it (the
+/// defaults left out).
+fn command_of(a: &CalibrateArgs) -> String {
+    let mut c = String::from("bench calibrate");
+    if a.dataset != "eth_ucy" {
+        c += &format!(" --dataset {}", a.dataset);
+    }
+    c += &format!(" --scene {}", a.scene);
+    if let Some(out) = &a.out {
+        c += &format!(" --out {}", out.display());
+    }
+    if let Some(name) = &a.name {
+        c += &format!(" --name {name}");
+    }
+    if a.seed != 7 {
+        c += &format!(" --seed {}", a.seed);
+    }
+    if a.rounds != 4 {
+        c += &format!(" --rounds {}", a.rounds);
+    }
+    if let Some(d) = a.duration_s {
+        c += &format!(" --duration-s {d}");
+    }
+    c
+}
+
+/// The `$schema` reference of a scenario written to `out`: the committed schema relative to
+/// the file when it is written into `scenarios/` or a folder of it, nothing elsewhere (an
+/// editor would not find it).
+fn schema_ref(out: &std::path::Path) -> Option<String> {
+    let schemas = std::fs::canonicalize("scenarios").ok()?;
+    let dir = std::fs::canonicalize(out.parent().filter(|d| !d.as_os_str().is_empty())?).ok()?;
+    let below = dir.strip_prefix(&schemas).ok()?;
+    let up = "../".repeat(below.components().count());
+    Some(format!("{up}scenario.schema.json"))
+}
+
 pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
     let ds =
         Dataset::open(&a.dataset).with_context(|| format!("loading --dataset {}", a.dataset))?;
@@ -153,22 +211,34 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("scenarios/calibrated/{stem}.json")));
     refuse_foreign(&out)?;
+    if let Some(d) = a.duration_s
+        && !(60.0..=3600.0).contains(&d)
+    {
+        return Err(UsageError(format!(
+            "--duration-s {d}: expected 60 to 3600 simulated seconds"
+        ))
+        .into());
+    }
     let name = a.name.clone().unwrap_or(format!("{stem}_calibrated"));
     let files: Vec<&str> = input.recordings.iter().map(|r| r.name.as_str()).collect();
+    let command = command_of(&a);
     let req = CalibrateRequest {
+        command: &command,
         scene: &a.scene,
         name: &name,
         source: format!("{} {}", a.dataset, files.join(" + ")),
         seed: a.seed,
         rounds: a.rounds,
+        duration_s: a.duration_s,
         path: &out,
     };
-    let c = calibrate(&input.recordings, obstacles.obstacles, &req)?;
+    let mut c = calibrate(&input.recordings, obstacles.obstacles, &req)?;
     outln!("{}", summary(&c));
-    let text = serde_json::to_string_pretty(&c.spec)? + "\n";
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
+    c.spec.schema = schema_ref(&out);
+    let text = serde_json::to_string_pretty(&c.spec)? + "\n";
     crate::fsutil::write_atomic(&out, text.as_bytes())
         .with_context(|| format!("writing {}", out.display()))?;
     eprintln!("wrote {}", out.display());

@@ -100,6 +100,14 @@ impl Behaviour {
         matches!(self.phase, Phase::Hold { .. })
     }
 
+    /// Whether the walker has somewhere to be before its destination: heading for its dwell
+    /// spot or standing. Such a walker does not leave on crossing its destination, so a
+    /// visitor whose spot lies in the destination (or whose origin is its destination: people
+    /// who appear, stand a while and vanish where they stood) stays first.
+    pub fn stays(&self) -> bool {
+        !matches!(self.phase, Phase::Walk)
+    }
+
     /// The dwell spot the walker is heading for, if any.
     pub fn spot(&self) -> Option<usize> {
         match self.phase {

@@ -312,15 +312,26 @@ impl<'a> Simulation<'a> {
     }
 
     /// Spawns one walker of flow `fi` at `p`, already walking towards its waypoint (its dwell
-    /// spot's, if it is to stop on the way).
+    /// spot's, if it is to stop on the way), or at rest if it appears in its spot's square (a
+    /// visitor, who stands where it appears).
     fn spawn(&mut self, fi: usize, p: V2, v0: f64, group: u32, seed: Option<u64>) {
-        let behaviour = Behaviour::new(seed, &self.sc.flows[fi], self.time_s());
+        let flow = &self.sc.flows[fi];
+        let behaviour = Behaviour::new(seed, flow, self.time_s());
         let field = match behaviour.spot() {
             Some(k) => self.flows[fi].spot_fields[k],
             None => self.flows[fi].field,
         };
+        let spots = flow.dwell.as_ref().map_or(&[][..], |d| &d.spots[..]);
+        let at_spot = behaviour
+            .spot()
+            .and_then(|k| spots.get(k))
+            .is_some_and(|r| r.contains(p));
         let w = self.env.fields[field].waypoint(&self.env.raster, p);
-        let vel = scale(unit(sub(w, p)), v0);
+        let vel = if at_spot {
+            [0.0; 2]
+        } else {
+            scale(unit(sub(w, p)), v0)
+        };
         let radius = self.sc.flows[fi].radius_m;
         self.add_agent(p, vel, radius, v0, Some((fi, field)), group);
         if let Some(a) = self.agents.last_mut() {
@@ -550,7 +561,7 @@ impl<'a> Simulation<'a> {
             if let Some(fi) = a.flow {
                 let flow = &self.sc.flows[fi];
                 advance_behaviour(a, t, flow, self.flows[fi].field, &mut self.stats);
-                if flow.destination.reached(pos) {
+                if flow.destination.reached(pos) && !a.behaviour.stays() {
                     leave.push((k, false));
                 } else if a.behaviour.holding() {
                     (a.anchor, a.anchor_t) = (pos, t);
