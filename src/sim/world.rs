@@ -334,8 +334,14 @@ impl<'a> Simulation<'a> {
         };
         let radius = self.sc.flows[fi].radius_m;
         self.add_agent(p, vel, radius, v0, Some((fi, field)), group);
+        let t = self.time_s();
         if let Some(a) = self.agents.last_mut() {
             a.behaviour = behaviour;
+            if at_spot {
+                // Standing from the first step: otherwise its first steering step would still
+                // walk it towards the spot's centre.
+                advance_behaviour(a, t, flow, field, &mut self.stats);
+            }
         }
         self.stats.spawned += 1;
     }
