@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use super::regions::cluster;
-use super::tracks::{DWELL_FROM_S, Stop, Track, stops_of, walking_speed};
+use super::tracks::{Arrivals, DWELL_FROM_S, Stop, Track, arrivals_of, stops_of, walking_speed};
 use super::{p10_p90, round_to};
 use crate::data::stats::STANDING_BELOW_M_S;
 use crate::geometry::Point;
@@ -45,12 +45,11 @@ pub fn measure_flow(
 ) -> MeasuredFlow {
     let ts: Vec<&Track> = members.iter().map(|&w| &tracks[walkers[w]]).collect();
     // Groups: members sharing a companion group id within this flow.
-    let mut sizes: std::collections::BTreeMap<usize, u32> = Default::default();
-    for &w in members {
-        *sizes.entry(group_of[w]).or_default() += 1;
-    }
-    let arrivals = sizes.len();
-    let groups = sizes.values().filter(|&&s| s >= 2).count();
+    let Arrivals {
+        arrivals,
+        group_fraction,
+        group_max,
+    } = arrivals_of(members, group_of);
     let speeds: Vec<f64> = ts.iter().filter_map(|t| walking_speed(t)).collect();
     let n = speeds.len().max(1) as f64;
     let mean = speeds.iter().sum::<f64>() / n;
@@ -98,8 +97,8 @@ pub fn measure_flow(
         rate_per_min: arrivals as f64 / recorded_s.max(1.0) * 60.0,
         speed_mean_m_s: mean,
         speed_std_m_s: std.max(0.05),
-        group_fraction: groups as f64 / arrivals.max(1) as f64,
-        group_max: sizes.values().copied().max().unwrap_or(1).clamp(2, 4),
+        group_fraction,
+        group_max,
         dwell_fraction: with_dwell as f64 / ts.len().max(1) as f64,
         dwell_spots: spots.into_iter().map(|s| s.1).collect(),
         dwell_s: p10_p90(dwells.iter().map(|s| s.duration_s).collect(), DWELL_FROM_S),

@@ -87,7 +87,8 @@ pub fn scenario_spec(
         }))
         .collect();
     ScenarioSpec {
-        schema: Some("../scenario.schema.json".into()),
+        // Where the file is written decides it (`cli::calibrate`).
+        schema: None,
         name: name.to_string(),
         description: Some(description),
         seed,

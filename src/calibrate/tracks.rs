@@ -183,6 +183,31 @@ pub fn companion_groups(tracks: &[Track], walkers: &[usize]) -> Vec<usize> {
     (0..walkers.len()).map(|i| root(&mut parent, i)).collect()
 }
 
+/// How the people `members` (indices into the `group_of` of [`companion_groups`]) arrive:
+/// companions count as one arrival.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arrivals {
+    pub arrivals: usize,
+    /// Share of arrivals that are groups of two or more.
+    pub group_fraction: f64,
+    /// The largest group, kept within the scenario's group sizes 2–4.
+    pub group_max: u32,
+}
+
+/// The [`Arrivals`] of `members`.
+pub fn arrivals_of(members: &[usize], group_of: &[usize]) -> Arrivals {
+    let mut sizes: std::collections::BTreeMap<usize, u32> = Default::default();
+    for &m in members {
+        *sizes.entry(group_of[m]).or_default() += 1;
+    }
+    let arrivals = sizes.len();
+    Arrivals {
+        arrivals,
+        group_fraction: sizes.values().filter(|&&s| s >= 2).count() as f64 / arrivals.max(1) as f64,
+        group_max: sizes.values().copied().max().unwrap_or(1).clamp(2, 4),
+    }
+}
+
 /// Annotation noise per coordinate, m, from the second differences `a` of walking samples (both
 /// steps around at least [`WALKING_ABOVE_M_S`]): white noise σ adds 6σ² to Var(a) and −4σ² to
 /// the covariance of consecutive `a`, while smooth walking contributes nearly equally to both,

@@ -11,7 +11,7 @@
 use serde::Serialize;
 
 use super::regions::{cluster, rect_of};
-use super::tracks::{self, Track, companion_groups};
+use super::tracks::{self, Track, arrivals_of, companion_groups};
 use super::{p10_p90, round_to};
 use crate::geometry::Point;
 
@@ -58,25 +58,20 @@ pub fn visits(
         .into_iter()
         .map(|c| {
             let place = c.center.map(|x| round_to(x, 0.01));
-            let mut sizes: std::collections::BTreeMap<usize, u32> = Default::default();
-            for &m in &c.members {
-                *sizes.entry(group_of[m]).or_default() += 1;
-            }
+            let a = arrivals_of(&c.members, &group_of);
             let durations: Vec<f64> = c
                 .members
                 .iter()
                 .map(|&m| tracks[standers[m]].duration_s())
                 .collect();
-            let arrivals = sizes.len();
             MeasuredVisit {
                 place,
                 region: rect_of(&[place], PLACE_SIDE_M, view, 0.25).map(|x| round_to(x, 0.01)),
                 tracks: c.members.len(),
-                arrivals,
-                rate_per_min: arrivals as f64 / recorded_s * 60.0,
-                group_fraction: sizes.values().filter(|&&s| s >= 2).count() as f64
-                    / arrivals.max(1) as f64,
-                group_max: sizes.values().copied().max().unwrap_or(1).clamp(2, 4),
+                arrivals: a.arrivals,
+                rate_per_min: a.arrivals as f64 / recorded_s * 60.0,
+                group_fraction: a.group_fraction,
+                group_max: a.group_max,
                 mean_standing: durations.iter().sum::<f64>() / recorded_s,
                 stay_s: p10_p90(durations, MIN_STAY_S),
             }

@@ -19,6 +19,9 @@ use crate::geometry::spec::parse_json;
 /// The description of every file this command writes starts so (an existing `--out` is
 /// replaced only if it does).
 const MARK: &str = "Calibrated by `bench calibrate";
+/// `--seed` and `--rounds` when not given (left out of the command the description quotes).
+const DEFAULT_SEED: u64 = 7;
+const DEFAULT_ROUNDS: usize = 4;
 
 #[derive(Debug, Args)]
 pub struct CalibrateArgs {
@@ -36,11 +39,11 @@ pub struct CalibrateArgs {
     #[arg(long)]
     pub name: Option<String>,
     /// Seed of the scenario (and of the fit's simulations).
-    #[arg(long, default_value_t = 7)]
+    #[arg(long, default_value_t = DEFAULT_SEED)]
     pub seed: u64,
     /// Fit rounds: each simulates the scenario and corrects the speed, rate and dwelling factors;
     /// the closest round is written.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = DEFAULT_ROUNDS)]
     pub rounds: usize,
     /// Simulated seconds (60–3600; default: the real recording's length). The crowd is fitted
     /// at this length; a longer run gives more windows to train and test on.
@@ -164,10 +167,10 @@ fn command_of(a: &CalibrateArgs) -> String {
     if let Some(name) = &a.name {
         c += &format!(" --name {name}");
     }
-    if a.seed != 7 {
+    if a.seed != DEFAULT_SEED {
         c += &format!(" --seed {}", a.seed);
     }
-    if a.rounds != 4 {
+    if a.rounds != DEFAULT_ROUNDS {
         c += &format!(" --rounds {}", a.rounds);
     }
     if let Some(d) = a.duration_s {

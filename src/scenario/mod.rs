@@ -114,6 +114,13 @@ pub struct Flow {
     pub pauses: Option<Pauses>,
 }
 
+impl Flow {
+    /// The dwell spots' squares (none without `dwell`).
+    pub fn dwell_spots(&self) -> &[Rect] {
+        self.dwell.as_ref().map_or(&[], |d| &d.spots)
+    }
+}
+
 /// Stops at spots on the way, validated (see `spec::DwellSpec`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dwell {

@@ -108,6 +108,14 @@ impl Behaviour {
         !matches!(self.phase, Phase::Walk)
     }
 
+    /// Whether the walker is heading for its dwell spot and is inside the spot's square (of
+    /// `spots`, the flow's): where its stay begins.
+    pub fn at_spot(&self, pos: V2, spots: &[Rect]) -> bool {
+        self.spot()
+            .and_then(|k| spots.get(k))
+            .is_some_and(|r| r.contains(pos))
+    }
+
     /// The dwell spot the walker is heading for, if any.
     pub fn spot(&self) -> Option<usize> {
         match self.phase {
@@ -129,7 +137,7 @@ impl Behaviour {
                 };
                 Action::Hold { home: pos }
             }
-            Phase::ToSpot { spot, stay_s } if spots.get(spot).is_some_and(|r| r.contains(pos)) => {
+            Phase::ToSpot { stay_s, .. } if self.at_spot(pos, spots) => {
                 self.phase = Phase::Hold {
                     until_s: t_s + stay_s,
                     settled: false,

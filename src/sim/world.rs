@@ -46,7 +46,7 @@ struct FlowState {
 /// Advances a walker's waiting and dwelling plan ([`Behaviour::step`]) after the physics step
 /// and applies it: walking on (its flow's `field`) or standing at a spot; counts the stops.
 fn advance_behaviour(a: &mut Agent, t: f64, flow: &Flow, field: usize, stats: &mut RunStats) {
-    let spots = flow.dwell.as_ref().map_or(&[][..], |d| &d.spots[..]);
+    let spots = flow.dwell_spots();
     let was_holding = a.behaviour.holding();
     let heading_for_spot = a.behaviour.spot().is_some();
     let (pos, vel) = (a.state.pos, a.state.vel);
@@ -132,8 +132,8 @@ impl<'a> Simulation<'a> {
         };
         for f in &sc.flows {
             let field = field_of((f.destination.clone(), f.radius_m));
-            let spots = f.dwell.as_ref().map_or(&[][..], |d| &d.spots[..]);
-            let spot_fields = spots
+            let spot_fields = f
+                .dwell_spots()
                 .iter()
                 .map(|r| field_of((Region::Rect(*r), f.radius_m)))
                 .collect();
@@ -321,19 +321,14 @@ impl<'a> Simulation<'a> {
             Some(k) => self.flows[fi].spot_fields[k],
             None => self.flows[fi].field,
         };
-        let spots = flow.dwell.as_ref().map_or(&[][..], |d| &d.spots[..]);
-        let at_spot = behaviour
-            .spot()
-            .and_then(|k| spots.get(k))
-            .is_some_and(|r| r.contains(p));
+        let at_spot = behaviour.at_spot(p, flow.dwell_spots());
         let w = self.env.fields[field].waypoint(&self.env.raster, p);
         let vel = if at_spot {
             [0.0; 2]
         } else {
             scale(unit(sub(w, p)), v0)
         };
-        let radius = self.sc.flows[fi].radius_m;
-        self.add_agent(p, vel, radius, v0, Some((fi, field)), group);
+        self.add_agent(p, vel, flow.radius_m, v0, Some((fi, field)), group);
         let t = self.time_s();
         if let Some(a) = self.agents.last_mut() {
             a.behaviour = behaviour;
