@@ -244,7 +244,8 @@ fn main_job_prints_five_scenes_and_average() {
 
 /// The learned-model commands of the README at the `quick` preset, on hotel: `bench train`, then
 /// `bench eval --checkpoint`, then `bench table` for all six models (training what is missing,
-/// reusing what is there), twice: the second run trains nothing and writes the same table.
+/// reusing what is there), twice: the second run trains nothing, computes no evaluation (the
+/// cache holds them all) and writes the same table.
 #[test]
 fn train_eval_and_the_six_model_table_at_quick() {
     let dir = tempfile::tempdir().unwrap();
@@ -357,11 +358,29 @@ fn train_eval_and_the_six_model_table_at_quick() {
     let doc: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("table.json")).unwrap()).unwrap();
     assert_eq!(doc["rows"].as_array().map(Vec::len), Some(6));
+    let cached = |doc: &serde_json::Value| -> Vec<bool> {
+        doc["timing"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t["eval_cached"].as_bool().unwrap())
+            .collect()
+    };
+    assert_eq!(cached(&doc), vec![false; 6], "{first}");
     let again = dir.path().join("table2");
     let second = table(&again);
     for m in ["srnn", "social_attention", "hh", "hho"] {
         assert!(!trained(&second, m), "{m} trained again:\n{second}");
     }
+    // Nothing left to do, and every evaluation is read back from the cache, to the same table.
+    assert!(
+        second.contains("(0 training runs and 0 of 6 evaluations to do;"),
+        "{second}"
+    );
+    assert_eq!(second.matches("read from the cache").count(), 6, "{second}");
+    let doc2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(again.join("table.json")).unwrap()).unwrap();
+    assert_eq!(cached(&doc2), vec![true; 6], "{second}");
     assert_eq!(md, std::fs::read_to_string(again.join("table.md")).unwrap());
 }
 

@@ -3,9 +3,12 @@
 //! busier machine takes longer; cached stages take seconds.
 
 use super::PipelineError;
-use super::job::{finished_run, run_dir};
+use super::cache::EvalCache;
+use super::job::{TrainData, TrainJob};
+use super::predictor::Predictor;
 use super::table::TableRequest;
 use crate::data::{Part, WindowSet};
+use crate::eval::MetricConfig;
 use crate::model::ModelName;
 use crate::train::{Preset, TrainConfig};
 
@@ -58,29 +61,50 @@ pub fn human(s: f64) -> String {
     }
 }
 
-/// `estimated time: …` for a table request (trainings that are missing, every evaluation).
+/// `estimated time: …` for a table request: the trainings that are missing and the evaluations
+/// the cache does not hold.
 pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
     let workers = crate::parallel::worker_count(req.workers, usize::MAX) as f64;
     let mut total = 0.0;
     let mut to_train = 0;
-    let protocol = crate::data::Protocol::default();
+    let mut to_eval = 0;
+    let cfg = MetricConfig::default();
+    let cache = EvalCache::new(&req.runs);
     for scene in &req.scenes {
-        let set = WindowSet::load(&req.dataset, scene, Part::Test, &protocol)?
+        let set = WindowSet::load(&req.dataset, scene, Part::Test, &cfg.protocol)?
             .subsample(req.settings.max_windows, req.settings.max_pairs);
         for &m in &req.models {
-            total += eval_s(&set, req.settings.samples, m.is_learned());
-            if m.is_learned() {
-                let dir = run_dir(&req.runs, &req.dataset.card.name, scene, m, req.preset);
-                if finished_run(&dir).is_none() {
+            let predictor = if m.is_learned() {
+                let job = TrainJob {
+                    data: TrainData::Split(req.dataset.clone()),
+                    scene: scene.clone(),
+                    model: m,
+                    preset: req.preset,
+                    runs: req.runs.clone(),
+                    fresh: false,
+                };
+                let plan = job.plan()?;
+                if plan.finished.is_none() {
                     to_train += 1;
-                    let cfg = TrainConfig::preset(req.preset, m)?;
-                    total += train_s(&cfg, usize::MAX);
+                    total += train_s(&plan.cfg, usize::MAX);
+                    None
+                } else {
+                    Predictor::open(&plan.dir).ok()
                 }
+            } else {
+                Predictor::baseline(m).ok()
+            };
+            let cached = predictor.is_some_and(|p| {
+                cache.exists(&EvalCache::key(&p.digest(), &set, &cfg, &req.settings))
+            });
+            if !cached {
+                to_eval += 1;
+                total += eval_s(&set, req.settings.samples, m.is_learned());
             }
         }
     }
     Ok(format!(
-        "estimated time: about {} on {} core{} ({to_train} training run{} to do, {} evaluations; rates of the 2-core development machine)",
+        "estimated time: about {} on {} core{} ({to_train} training run{} and {to_eval} of {} evaluations to do; rates of the 2-core development machine)",
         human(total / workers),
         workers,
         if workers > 1.0 { "s" } else { "" },

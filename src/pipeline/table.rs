@@ -1,10 +1,12 @@
 //! `bench table`: every (model, scene) job of a dataset, side by side: train what is missing,
-//! evaluate on the scene's test part, collect the rows (and each model's average row).
+//! evaluate on the scene's test part (or read the evaluation back from the cache under
+//! `<runs>/.cache/eval/`), collect the rows (and each model's average row).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use super::cache::EvalCache;
 use super::job::{TrainData, TrainJob, summary_line};
 use super::progress::Progress;
 use super::{EvalSettings, PipelineError, Predictor, evaluate};
@@ -63,18 +65,37 @@ fn run_job(
     } else {
         (Predictor::baseline(model)?, None)
     };
-    // Side by side with other jobs, each job predicts on one thread.
-    let threads = if req.workers > 1 { 1 } else { 0 };
-    let e = evaluate(&predictor, set, cfg, &req.settings, threads)
-        .map_err(|e| e.during(format!("evaluating {} on {}", model.name(), set.describe())))?;
+    // An evaluation already computed from the same weights, window set, metric config and
+    // settings is read back (the cache `bench run` uses), so a table killed after hours, or
+    // rerun with one more model, redoes only what is missing.
+    let cache = EvalCache::new(&req.runs);
+    let digest = predictor.digest();
+    let key = EvalCache::key(&digest, set, cfg, &req.settings);
+    let (e, eval_cached) = match cache.get(&key) {
+        Some(e) => (e, true),
+        None => {
+            // Side by side with other jobs, each job predicts on one thread.
+            let threads = if req.workers > 1 { 1 } else { 0 };
+            let e = evaluate(&predictor, set, cfg, &req.settings, threads).map_err(|e| {
+                e.during(format!("evaluating {} on {}", model.name(), set.describe()))
+            })?;
+            cache.put(&key, &digest, set, &e)?;
+            (e, false)
+        }
+    };
     let mut row = e.row;
     row.preset = Some(req.preset.name().to_string());
     progress.line(format!(
-        "{} on {}: ADE/FDE {} (eval {:.1} s)",
+        "{} on {}: ADE/FDE {} (eval {:.1} s{})",
         model.name(),
         set.describe(),
         crate::report::pair(row.ade_m, row.fde_m),
-        e.eval_s
+        e.eval_s,
+        if eval_cached {
+            ", read from the cache"
+        } else {
+            ""
+        }
     ));
     let timing = JobTiming {
         model: model.name().into(),
@@ -83,6 +104,7 @@ fn run_job(
         train_s: run.as_ref().and_then(|r| r.train_s),
         train_windows_per_s: run.as_ref().and_then(|r| r.windows_per_s),
         eval_s: e.eval_s,
+        eval_cached,
     };
     Ok((row, timing))
 }

@@ -17,7 +17,11 @@ pub struct JobTiming {
     pub run: Option<String>,
     pub train_s: Option<f64>,
     pub train_windows_per_s: Option<f64>,
+    /// Seconds of the evaluation when it was computed (read back with it when cached).
     pub eval_s: f64,
+    /// The evaluation was read from the cache, not computed by this command.
+    #[serde(default)]
+    pub eval_cached: bool,
 }
 
 /// The dataset a table scores.

@@ -129,6 +129,12 @@ impl TrainConfig {
             // Small batches: on 2 cores the number of Adam steps, not the batch, limits what an
             // hour buys (one epoch of 1000 windows at batch 4 reached a validation ADE of 0.78 m
             // on the hotel split, at batch 16 1.60 m, at the same windows/s).
+            // Scheduled sampling at P = 1 (train what the deterministic rollout scores): lower
+            // best validation ADE than teacher forcing on 7 of the 10 val parts of the five
+            // leave-one-out splits, and no early stop (README, "Scheduled sampling"). Two
+            // shards: `bench train` uses both cores (1.66× on the hotel split), the weights do
+            // not depend on the threads, and the CV-origin evidence on all five val parts was
+            // measured with them.
             Preset::Default => TrainConfig {
                 epochs: 4,
                 batch_size: 4,
@@ -136,6 +142,8 @@ impl TrainConfig {
                 patience: 2,
                 train_windows_per_epoch: Some(1200),
                 val_windows: Some(200),
+                feed_predicted: 1.0,
+                shards: 2,
                 ..base(fc(32, 64, 16))
             },
             Preset::Quick => TrainConfig {
@@ -158,7 +166,7 @@ mod tests {
 
     #[test]
     fn one_shard_is_not_written_so_older_run_digests_still_match() {
-        let mut cfg = TrainConfig::preset(Preset::Default, ModelName::Hho).expect("learned");
+        let mut cfg = TrainConfig::preset(Preset::Quick, ModelName::Hho).expect("learned");
         let one = serde_json::to_value(&cfg).unwrap();
         assert!(one.get("shards").is_none(), "{one}");
         let back: TrainConfig = serde_json::from_value(one).unwrap();
