@@ -1,0 +1,229 @@
+//! Spawning: arrivals drawn per flow (exponential gaps, group sizes), groups placed where they
+//! fit (in the origin region, clear of obstacles and of everyone else), each walker started
+//! towards its waypoint, or at rest and standing when it appears in its dwell spot (a visitor).
+//! Split from `world.rs`: the same `Simulation`, its state private to the world module.
+
+use rand::Rng;
+use rand_distr::{Distribution, Exp, Normal};
+use rapier2d::prelude::{ColliderBuilder, RigidBodyBuilder};
+
+use super::{Agent, Simulation, advance_behaviour, rv};
+use crate::scenario::{Rect, Region};
+use crate::sim::dwell::Behaviour;
+use crate::sim::forces::{V2, add, norm, scale, sub, unit};
+use crate::sim::steer::AgentState;
+
+impl Simulation<'_> {
+    pub(super) fn draw_speed(&mut self, fi: usize) -> f64 {
+        let f = &self.sc.flows[fi];
+        if f.speed_std_m_s == 0.0 {
+            return f.speed_mean_m_s;
+        }
+        let z: f64 = match Normal::new(f.speed_mean_m_s, f.speed_std_m_s) {
+            Ok(n) => n.sample(&mut self.rng),
+            Err(_) => f.speed_mean_m_s,
+        };
+        z.clamp(0.3, 2.5)
+    }
+
+    /// The seed of an arrival's [`Behaviour`]; `None` (and no draw) for a flow that never
+    /// stops, so such flows keep their random stream.
+    pub(super) fn draw_behaviour_seed(&mut self, fi: usize) -> Option<u64> {
+        let f = &self.sc.flows[fi];
+        (f.dwell.is_some() || f.pauses.is_some()).then(|| self.rng.random::<u64>())
+    }
+
+    pub(super) fn draw_gap(&mut self, fi: usize) -> f64 {
+        let rate_s = self.sc.flows[fi].rate_per_min / 60.0;
+        match Exp::new(rate_s) {
+            Ok(e) => e.sample(&mut self.rng),
+            Err(_) => f64::INFINITY,
+        }
+    }
+
+    pub(super) fn sample_rect(&mut self, r: &Rect) -> V2 {
+        let x = r.min[0] + (r.max[0] - r.min[0]) * self.rng.random::<f64>();
+        let y = r.min[1] + (r.max[1] - r.min[1]) * self.rng.random::<f64>();
+        [x, y]
+    }
+
+    /// Whether a body of `radius` can appear at `p`: inside the bounds, clear of obstacles and of
+    /// every pedestrian by 5 cm.
+    pub(super) fn fits(&self, p: V2, radius: f64) -> bool {
+        let b = &self.sc.bounds;
+        if p[0] < b.min[0] + radius
+            || p[1] < b.min[1] + radius
+            || p[0] > b.max[0] - radius
+            || p[1] > b.max[1] - radius
+        {
+            return false;
+        }
+        if self
+            .env
+            .obstacles
+            .iter()
+            .any(|o| o.distance(p) <= radius + 0.05)
+        {
+            return false;
+        }
+        self.agents
+            .iter()
+            .all(|a| norm(sub(a.state.pos, p)) > a.state.radius + radius + 0.05)
+    }
+
+    pub(super) fn add_agent(
+        &mut self,
+        p: V2,
+        vel: V2,
+        radius: f64,
+        v0: f64,
+        flow: Option<(usize, usize)>,
+        group: u32,
+    ) {
+        let (body, _) = self.world.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(rv(p))
+                .linvel(rv(vel))
+                .lock_rotations()
+                .can_sleep(false),
+            ColliderBuilder::ball(radius as f32)
+                .friction(0.0)
+                .restitution(0.0),
+        );
+        let state = AgentState {
+            id: self.next_id,
+            pos: p,
+            vel,
+            radius,
+            v0,
+            field: flow.map(|f| f.1),
+            home: p,
+            group,
+        };
+        self.next_id += 1;
+        let t = self.time_s();
+        self.agents.push(Agent {
+            state,
+            body,
+            flow: flow.map(|f| f.0),
+            anchor: p,
+            anchor_t: t,
+            behaviour: Behaviour::none(),
+        });
+    }
+
+    /// Spawns one walker of flow `fi` at `p`, already walking towards its waypoint (its dwell
+    /// spot's, if it is to stop on the way), or at rest if it appears in its spot's square (a
+    /// visitor, who stands where it appears).
+    pub(super) fn spawn(&mut self, fi: usize, p: V2, v0: f64, group: u32, seed: Option<u64>) {
+        let flow = &self.sc.flows[fi];
+        let behaviour = Behaviour::new(seed, flow, self.time_s());
+        let field = match behaviour.spot() {
+            Some(k) => self.flows[fi].spot_fields[k],
+            None => self.flows[fi].field,
+        };
+        let at_spot = behaviour.at_spot(p, flow.dwell_spots());
+        let w = self.env.fields[field].waypoint(&self.env.raster, p);
+        let vel = if at_spot {
+            [0.0; 2]
+        } else {
+            scale(unit(sub(w, p)), v0)
+        };
+        self.add_agent(p, vel, flow.radius_m, v0, Some((fi, field)), group);
+        let t = self.time_s();
+        if let Some(a) = self.agents.last_mut() {
+            a.behaviour = behaviour;
+            if at_spot {
+                // Standing from the first step: otherwise its first steering step would still
+                // walk it towards the spot's centre.
+                advance_behaviour(a, t, flow, field, &mut self.stats);
+            }
+        }
+        self.stats.spawned += 1;
+    }
+
+    /// Tries to place a group of `size` for flow `fi`; false if there is no room this step.
+    pub(super) fn try_spawn_group(&mut self, fi: usize, size: u32) -> bool {
+        let sc = self.sc;
+        let f = &sc.flows[fi];
+        let radius = f.radius_m;
+        for _ in 0..10 {
+            let lead = match &f.origin {
+                Region::Rect(r) => self.sample_rect(r),
+                Region::Door { center, .. } => *center,
+            };
+            let field = self.flows[fi].field;
+            let e = unit(sub(
+                self.env.fields[field].waypoint(&self.env.raster, lead),
+                lead,
+            ));
+            let side = [-e[1], e[0]];
+            let step = match &f.origin {
+                // Out of a door the group files one behind the other.
+                Region::Door { .. } => scale(e, -(2.0 * radius + 0.15)),
+                Region::Rect(_) => scale(side, 2.0 * radius + 0.15),
+            };
+            let pts: Vec<V2> = (0..size)
+                .map(|k| {
+                    let n = k.div_ceil(2) as f64 * if k % 2 == 1 { 1.0 } else { -1.0 };
+                    match &f.origin {
+                        Region::Door { .. } => add(lead, scale(step, -(k as f64))),
+                        Region::Rect(_) => add(lead, scale(step, n)),
+                    }
+                })
+                .collect();
+            let ok = pts.iter().enumerate().all(|(k, p)| {
+                self.fits(*p, radius)
+                    && pts[..k]
+                        .iter()
+                        .all(|q| norm(sub(*p, *q)) > 2.0 * radius + 0.05)
+            });
+            if ok {
+                let v0 = self.draw_speed(fi);
+                // One seed for the whole group: its members stop and pause together.
+                let seed = self.draw_behaviour_seed(fi);
+                let group = if size > 1 {
+                    self.next_group += 1;
+                    self.next_group - 1
+                } else {
+                    0
+                };
+                for p in pts {
+                    self.spawn(fi, p, v0, group, seed);
+                }
+                return true;
+            }
+            if matches!(f.origin, Region::Door { .. }) {
+                return false;
+            }
+        }
+        false
+    }
+
+    pub(super) fn arrivals(&mut self) {
+        let t = self.time_s();
+        for fi in 0..self.flows.len() {
+            while self.flows[fi].next_arrival_s <= t {
+                let size = match self.sc.flows[fi].groups.clone() {
+                    Some(g) if self.rng.random::<f64>() < g.fraction => {
+                        self.rng.random_range(g.min_size..=g.max_size)
+                    }
+                    _ => 1,
+                };
+                self.flows[fi].pending.push_back(size);
+                let gap = self.draw_gap(fi);
+                self.flows[fi].next_arrival_s += gap;
+            }
+            // At most three groups a step per flow find their place; the rest wait.
+            for _ in 0..3 {
+                let Some(&size) = self.flows[fi].pending.front() else {
+                    break;
+                };
+                if !self.try_spawn_group(fi, size) {
+                    break;
+                }
+                self.flows[fi].pending.pop_front();
+            }
+        }
+    }
+}
