@@ -392,6 +392,14 @@ fn walker_who_cannot_reach_the_goal_is_counted_stuck() {
             .unreachable_flows
             .is_empty()
     );
+    // Nor is an origin whose centre is inside a bench but whose rest is walkable (calibrated
+    // origins can straddle a wall: zara_like's shop door was flagged so, and its walkers
+    // arrived): the walker spawned beside the bench arrives.
+    let bench = r#"{"kind": "bench", "center": [1, 3], "size_m": [0.6, 1.2], "angle_deg": 0}"#;
+    let text = corridor(bench, "").replace("[0.5, 2.9, 0.6, 3.1]", "[0.5, 1, 1.5, 5]");
+    let out = run(&scene(&text));
+    assert!(out.stats.unreachable_flows.is_empty(), "{:?}", out.stats);
+    assert_eq!((out.stats.finished, out.stats.stuck), (1, 0));
 }
 
 #[test]

@@ -168,13 +168,28 @@ impl<'a> Simulation<'a> {
             rows: Vec::new(),
         };
         for (f, st) in sc.flows.iter().zip(&sim.flows) {
-            let from = match &f.origin {
-                Region::Rect(r) => r.center(),
-                Region::Door { center, .. } => *center,
+            // A flow is unreachable when no point of its origin leads to its destination. The
+            // centre alone is not enough: a calibrated origin can straddle a wall (walkers
+            // leaving a shop door), with its centre on the wall and most of it walkable.
+            let from: Vec<V2> = match &f.origin {
+                Region::Rect(r) => (0..25)
+                    .map(|k| {
+                        let (i, j) = ((k % 5) as f64 + 0.5, (k / 5) as f64 + 0.5);
+                        [
+                            r.min[0] + (r.max[0] - r.min[0]) * i / 5.0,
+                            r.min[1] + (r.max[1] - r.min[1]) * j / 5.0,
+                        ]
+                    })
+                    .chain([r.center()])
+                    .collect(),
+                Region::Door { center, .. } => vec![*center],
             };
             let field = &sim.env.fields[st.field];
-            let c = sim.env.raster.cell(from);
-            if !field.dist[c].is_finite() && field.waypoint(&sim.env.raster, from) == field.goal {
+            let blocked = |p: V2| {
+                !field.dist[sim.env.raster.cell(p)].is_finite()
+                    && field.waypoint(&sim.env.raster, p) == field.goal
+            };
+            if from.into_iter().all(blocked) {
                 sim.stats.unreachable_flows.push(f.label.clone());
             }
         }
