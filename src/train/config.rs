@@ -10,8 +10,8 @@ use crate::model::{ForecasterConfig, ModelError, ModelName};
 pub enum Preset {
     /// The paper's sizes: LSTM 256, embeddings 64, batch 24, 100 epochs (a GPU or a long run).
     Paper,
-    /// Sized so that the five-scene table for `hh` and `hho` trains on 2 CPU cores in about an
-    /// hour (see the README figures).
+    /// Sized for the five-scene table for `hh` and `hho` on 2 CPU cores (see the README figures):
+    /// small models, 4 epochs × 1200 windows, scheduled sampling, 2 shards.
     Default,
     /// A minute or two: tests and CI.
     Quick,
