@@ -2,14 +2,15 @@
 //! 2-core development machine (README, "Measured figures"). They are estimates: a slower or
 //! busier machine takes longer; cached stages take seconds.
 
-use super::PipelineError;
 use super::cache::EvalCache;
-use super::job::{TrainData, TrainJob};
+use super::job::{finished_run, locate, run_dir};
 use super::predictor::Predictor;
 use super::table::TableRequest;
+use super::{During, PipelineError};
 use crate::data::{Part, WindowSet};
 use crate::eval::MetricConfig;
 use crate::model::ModelName;
+use crate::train::checkpoint::data_digest;
 use crate::train::{Preset, TrainConfig};
 
 /// Training windows per second of one run while another runs beside it (measured; `bench
@@ -73,26 +74,33 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
     for scene in &req.scenes {
         let set = WindowSet::load(&req.dataset, scene, Part::Test, &cfg.protocol)?
             .subsample(req.settings.max_windows, req.settings.max_pairs);
+        // A run is found by its config and data (as `TrainJob::plan` does), so an old-config
+        // run in the canonical directory does not count as done; the split's digest is the same
+        // for every model, so its recordings are read once per scene.
+        let digest = if req.models.iter().any(|m| m.is_learned()) {
+            let what = || format!("estimating the table's {scene} split");
+            let train = req.dataset.load(scene, Part::Train).during(what)?;
+            let val = req.dataset.load(scene, Part::Val).during(what)?;
+            Some(data_digest(&train, &val))
+        } else {
+            None
+        };
         for &m in &req.models {
-            let predictor = if m.is_learned() {
-                let job = TrainJob {
-                    data: TrainData::Split(req.dataset.clone()),
-                    scene: scene.clone(),
-                    model: m,
-                    preset: req.preset,
-                    runs: req.runs.clone(),
-                    fresh: false,
-                };
-                let plan = job.plan()?;
-                if plan.finished.is_none() {
-                    to_train += 1;
-                    total += train_s(&plan.cfg, usize::MAX);
-                    None
-                } else {
-                    Predictor::open(&plan.dir).ok()
+            let predictor = match &digest {
+                Some(digest) if m.is_learned() => {
+                    let train_cfg = TrainConfig::preset(req.preset, m)?;
+                    let canonical =
+                        run_dir(&req.runs, &req.dataset.card.name, scene, m, req.preset);
+                    let dir = locate(&canonical, &train_cfg, digest);
+                    if finished_run(&dir).is_none() {
+                        to_train += 1;
+                        total += train_s(&train_cfg, usize::MAX);
+                        None
+                    } else {
+                        Predictor::open(&dir).ok()
+                    }
                 }
-            } else {
-                Predictor::baseline(m).ok()
+                _ => Predictor::baseline(m).ok(),
             };
             let cached = predictor.is_some_and(|p| {
                 cache.exists(&EvalCache::key(&p.digest(), &set, &cfg, &req.settings))
