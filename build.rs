@@ -1,7 +1,9 @@
 //! Records the git commit the binary is built from, for the reports' provenance
 //! (`CROWDBENCH_GIT_COMMIT`: the commit, `-dirty` when tracked files differed from it when this
 //! script last ran, or `unknown` outside a git checkout). The script reruns when HEAD or the
-//! index changes (a commit, a checkout, a `git add`).
+//! index changes (a commit, a checkout, a `git add`) and when the sources change: without the
+//! latter, a binary built from edited sources after a clean build said the clean commit (the CI
+//! gates of 2026-12-17 were first recorded as "at commit f2f57bf" from an edited tree).
 
 use std::path::Path;
 use std::process::Command;
@@ -23,7 +25,7 @@ fn main() {
         "cargo:rustc-env=CROWDBENCH_GIT_COMMIT={}",
         commit.unwrap_or_else(|| "unknown".into())
     );
-    for f in [".git/HEAD", ".git/index"] {
+    for f in [".git/HEAD", ".git/index", "src", "Cargo.toml", "Cargo.lock"] {
         if Path::new(f).exists() {
             println!("cargo:rerun-if-changed={f}");
         }

@@ -207,7 +207,7 @@ fn shipped_scenes_never_penetrate_obstacles() {
         assert_eq!(s.obstacle_penetrations, 0, "{name}");
         assert!(s.min_clearance_m.unwrap_or(1.0) > -0.01, "{name}");
         // The calibrated scenes' crowds can block a walker for 20 s at a dwell spot (then it
-        // is taken out and counted): zara_like 24 of 1628, univ_like 12 of 9440.
+        // is taken out and counted): zara_like 15 of 1827, univ_like 6 of 8165 (2026-12-17).
         assert!(s.stuck * 50 <= s.spawned, "{name}: {s:?}");
         // Independent check on the written tracks: no 0.4 s step of a (0.2 − 0.02) m disc
         // touches an obstacle (parry2d swept disc).

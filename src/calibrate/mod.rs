@@ -49,7 +49,7 @@ use crate::data::stats::{CrowdStats, crowd_stats, quantile_sorted};
 use crate::geometry::{ObstacleSpec, Point};
 use crate::scenario::spec::ScenarioSpec;
 use avoidance::{Avoidance, AvoidanceTrial};
-use regions::{cluster, nearest, rect_of};
+use regions::{cluster, exit_rect, nearest, rect_of};
 use tracks::{Track, companion_groups, tracks_of};
 
 /// A flow needs at least this many tracks …
@@ -209,7 +209,7 @@ pub fn measure(recordings: &[Recording]) -> Measured {
     let mut kept = 0;
     let time_of = |w: usize| tracks[walkers[w]].duration_s();
     let mut kept_time = 0.0;
-    for ((o, d), members) in &pairs {
+    for ((o, _), members) in &pairs {
         if members.len() < MIN_FLOW_TRACKS
             || (members.len() as f64) < MIN_FLOW_SHARE * walkers.len() as f64
         {
@@ -224,7 +224,7 @@ pub fn measure(recordings: &[Recording]) -> Measured {
             &walkers,
             members,
             &group_of,
-            [region(*o), region(*d)],
+            [region(*o), exit_of(&tracks, &walkers, members, view)],
             recorded_s,
         ));
     }
@@ -250,6 +250,28 @@ pub fn measure(recordings: &[Recording]) -> Measured {
         noise_m,
         noise_samples,
     }
+}
+
+/// The destination of the flow whose walkers are `members`: where they were last seen, on the
+/// way they arrived (their last 2 s), see [`exit_rect`].
+fn exit_of(tracks: &[Track], walkers: &[usize], members: &[usize], view: [f64; 4]) -> [f64; 4] {
+    let ts: Vec<&Track> = members.iter().map(|&w| &tracks[walkers[w]]).collect();
+    let last: Vec<Point> = ts.iter().filter_map(|t| t.points.last().copied()).collect();
+    let mut approach = [0.0; 2];
+    for t in &ts {
+        let n = t.points.len();
+        let back = ((2.0 / t.dt_s).round() as usize).clamp(1, n.saturating_sub(1).max(1));
+        let (a, b) = (t.points[n.saturating_sub(1 + back)], t.points[n - 1]);
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len = d[0].hypot(d[1]);
+        if len > 1e-9 {
+            approach = [approach[0] + d[0] / len, approach[1] + d[1] / len];
+        }
+    }
+    let speeds: Vec<f64> = ts.iter().filter_map(|t| tracks::walking_speed(t)).collect();
+    let speed = speeds.iter().sum::<f64>() / speeds.len().max(1) as f64;
+    let dt = ts.first().map_or(0.4, |t| t.dt_s);
+    exit_rect(&last, approach, 0.5 * speed * dt, view, 0.25).map(|x| round_to(x, 0.01))
 }
 
 /// The fit's figures of a set of crowd statistics.
@@ -299,7 +321,7 @@ pub fn calibrate(
     let real = targets_of(&real_stats);
     let describe = |[speed, rate, dwell]: [f64; 3], avoidance: Avoidance| {
         format!(
-            "Calibrated by `{}` (crowdbench {}) from {}: {} flows between the regions where the real walkers appear and vanish ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real).",
+            "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real).",
             req.command,
             crate::VERSION,
             req.source,

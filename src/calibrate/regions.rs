@@ -97,6 +97,54 @@ pub fn rect_of(points: &[Point], min_side_m: f64, inside: [f64; 4], margin_m: f6
     [x0, y0, x1, y1]
 }
 
+/// A flow's exit: the middle 80 % of its walkers' last points across the way they arrive, and
+/// along it from where they were last seen (the median, plus `lead_m`) to the far side of those
+/// points (at least [`EXIT_MIN_DEPTH_M`] deep), clipped to `inside` shrunk by `margin_m`.
+///
+/// A walker vanishes on the step it enters its destination. The entry/exit region shared by
+/// every flow (`rect_of` over all the cluster's end points) put that step at the region's near
+/// side, so synthetic tracks ended about 1 m before the real ones did (zara2 start-to-end
+/// displacement p50 14.1 m against 15.1 m, W1/σ 0.41). Starting the exit at the median last
+/// point, plus half a recording step's walk (`lead_m`: the last recorded sample is on average
+/// that far before the crossing), ends them where the real ones end.
+pub fn exit_rect(
+    last: &[Point],
+    approach: Point,
+    lead_m: f64,
+    inside: [f64; 4],
+    margin_m: f64,
+) -> [f64; 4] {
+    let mut r = rect_of(last, super::REGION_MIN_SIDE_M, inside, margin_m);
+    if last.is_empty() || (approach[0] == 0.0 && approach[1] == 0.0) {
+        return r;
+    }
+    let c = if approach[0].abs() >= approach[1].abs() {
+        0
+    } else {
+        1
+    };
+    let mut v: Vec<f64> = last.iter().map(|p| p[c]).collect();
+    v.sort_by(f64::total_cmp);
+    let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+    let (a, b) = (inside[c] + margin_m, inside[c + 2] - margin_m);
+    let (lo, hi) = if approach[c] > 0.0 {
+        let lo = q(0.5) + lead_m;
+        let hi = q(0.9).max(lo + EXIT_MIN_DEPTH_M).min(b);
+        (lo.min(hi - EXIT_MIN_DEPTH_M), hi)
+    } else {
+        let hi = q(0.5) - lead_m;
+        let lo = q(0.1).min(hi - EXIT_MIN_DEPTH_M).max(a);
+        (lo, hi.max(lo + EXIT_MIN_DEPTH_M))
+    };
+    r[c] = lo.max(a);
+    r[c + 2] = hi.min(b);
+    r
+}
+
+/// Least depth of an exit along the way its walkers arrive, m: a walker moves about 7 cm per
+/// simulation step, so it cannot step over it.
+pub const EXIT_MIN_DEPTH_M: f64 = 0.5;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,5 +167,31 @@ mod tests {
         assert!((r[2] - r[0] - 1.0).abs() < 1e-9, "{r:?}");
         assert!((r[3] - r[1] - 1.0).abs() < 1e-9, "{r:?}");
         assert!(r[0] >= 0.2 - 1e-12, "{r:?}");
+    }
+
+    #[test]
+    fn an_exit_starts_at_the_median_last_point_on_the_way_in() {
+        // Walkers arriving eastwards, last seen at x 8.0–9.8 (the middle one of ten: 9.0).
+        let last: Vec<Point> = (0..10)
+            .map(|k| [8.0 + 0.2 * k as f64, 5.0 + 0.1 * k as f64])
+            .collect();
+        let view = [0.0, 0.0, 10.0, 10.0];
+        let r = exit_rect(&last, [1.0, 0.1], 0.25, view, 0.25);
+        assert!((r[0] - (9.0 + 0.25)).abs() < 1e-9, "{r:?}");
+        assert!(
+            r[2] <= 9.75 + 1e-12 && r[2] - r[0] >= EXIT_MIN_DEPTH_M - 1e-9,
+            "{r:?}"
+        );
+        // Across the way in: the middle 80 %, as the shared region.
+        let shared = rect_of(&last, 1.0, view, 0.25);
+        assert_eq!((r[1], r[3]), (shared[1], shared[3]));
+        // Westwards, the mirror image.
+        let west: Vec<Point> = last.iter().map(|p| [10.0 - p[0], p[1]]).collect();
+        let w = exit_rect(&west, [-1.0, 0.0], 0.25, view, 0.25);
+        assert!((w[2] - (1.2 - 0.25)).abs() < 1e-9, "{w:?}");
+        assert!(
+            w[0] >= 0.25 - 1e-12 && w[2] - w[0] >= EXIT_MIN_DEPTH_M - 1e-9,
+            "{w:?}"
+        );
     }
 }

@@ -13,32 +13,52 @@ use crate::model::ModelName;
 use crate::train::checkpoint::data_digest;
 use crate::train::{Preset, TrainConfig};
 
-/// Training windows per second of one run while another runs beside it (measured; `bench
-/// table` timing at each preset).
-fn windows_per_s(model: ModelName, preset: Preset) -> f64 {
-    let base = match model {
-        ModelName::Srnn => 33.0,
-        ModelName::SocialAttention => 30.0,
-        ModelName::Hh | ModelName::HhCv => 25.0,
-        _ => 23.0,
+/// Seconds per training window of one run while another runs beside it, at `default`: a fixed
+/// part (the 20 steps of per-op overhead) plus a part per squared node count (the pairwise
+/// edges). Least-squares fits to the `bench table` timings of 2026-12-17 (4 epochs × 1200
+/// windows on each of the five leave-one-out splits, 2 jobs side by side, 2 shards each), on
+/// the development machine while it ran about 3× slower than on 2026-12-12 (`bench simulate
+/// scenarios/stress/plaza_n200.json`: 0.29–0.42 M agent-steps/s against 1.32 M); on a machine
+/// at full speed the estimate is high. Per window, S-RNN's edge RNNs grow fastest with the
+/// crowd: its univ split (mean nodes² 155) trained at 0.028 s a window, zara2's (1363) at 0.20.
+fn s_per_window(model: ModelName, preset: Preset, mean_nodes_sq: f64) -> f64 {
+    let (fixed, per_node_sq) = match model {
+        ModelName::Srnn => (0.0057, 1.44e-4),
+        ModelName::SocialAttention => (0.0127, 1.57e-4),
+        ModelName::Hh | ModelName::HhCv => (0.0528, 4.33e-5),
+        _ => (0.0630, 5.95e-5),
     };
+    let s = fixed + per_node_sq * mean_nodes_sq;
     match preset {
-        // Tiny models: per-op overhead dominates.
-        Preset::Quick => base * 4.0,
-        Preset::Default => base,
+        // Tiny models, one shard, teacher-forced: per-op overhead dominates.
+        Preset::Quick => s / 4.0,
+        Preset::Default => s,
         // LSTM 256: about 8× the work per window.
-        Preset::Paper => base / 8.0,
+        Preset::Paper => s * 8.0,
     }
 }
 
-/// Seconds of one training run (plus its validations), before early stopping.
-pub fn train_s(cfg: &TrainConfig, train_windows: usize) -> f64 {
+/// Mean over the training windows of the squared node count (counted pedestrians plus everyone
+/// else in the window): what a training window costs (see [`s_per_window`]).
+pub fn mean_nodes_sq(recordings: &[crate::data::Recording]) -> f64 {
+    let windows = crate::data::windows_of(recordings, &crate::data::Protocol::default());
+    let sum: f64 = windows
+        .iter()
+        .map(|w| ((w.agents.len() + w.others.len()) as f64).powi(2))
+        .sum();
+    sum / windows.len().max(1) as f64
+}
+
+/// Seconds of one training run (plus its validations), before early stopping, on training
+/// windows whose mean squared node count is `mean_nodes_sq`.
+pub fn train_s(cfg: &TrainConfig, train_windows: usize, mean_nodes_sq: f64) -> f64 {
     let per_epoch = cfg
         .train_windows_per_epoch
         .unwrap_or(train_windows)
         .min(train_windows.max(1));
     let val = cfg.val_windows.unwrap_or(200) as f64 * 0.01;
-    cfg.epochs as f64 * (per_epoch as f64 / windows_per_s(cfg.model, cfg.preset) + val) + 2.0
+    let per_window = s_per_window(cfg.model, cfg.preset, mean_nodes_sq);
+    cfg.epochs as f64 * (per_epoch as f64 * per_window + val) + 2.0
 }
 
 /// Seconds to evaluate a learned model on `set` with `samples` rollouts, one thread: the
@@ -81,20 +101,22 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
             let what = || format!("estimating the table's {scene} split");
             let train = req.dataset.load(scene, Part::Train).during(what)?;
             let val = req.dataset.load(scene, Part::Val).during(what)?;
-            Some(data_digest(&train, &val))
+            Some((data_digest(&train, &val), train))
         } else {
             None
         };
+        let mut nodes_sq = None;
         for &m in &req.models {
             let predictor = match &digest {
-                Some(digest) if m.is_learned() => {
+                Some((digest, train)) if m.is_learned() => {
                     let train_cfg = TrainConfig::preset(req.preset, m)?;
                     let canonical =
                         run_dir(&req.runs, &req.dataset.card.name, scene, m, req.preset);
                     let dir = locate(&canonical, &train_cfg, digest);
                     if finished_run(&dir).is_none() {
                         to_train += 1;
-                        total += train_s(&train_cfg, usize::MAX);
+                        let n2 = *nodes_sq.get_or_insert_with(|| mean_nodes_sq(train));
+                        total += train_s(&train_cfg, usize::MAX, n2);
                         None
                     } else {
                         Predictor::open(&dir).ok()
@@ -119,4 +141,24 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
         if to_train == 1 { "" } else { "s" },
         req.scenes.len() * req.models.len()
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_training_split_of_denser_windows_is_estimated_slower() {
+        let srnn = TrainConfig::preset(Preset::Default, ModelName::Srnn).unwrap();
+        let hho = TrainConfig::preset(Preset::Default, ModelName::Hho).unwrap();
+        // univ's split against zara2's (mean nodes² 155 and 1363, 2026-12-17): S-RNN's edge
+        // RNNs make it 7× slower per window there, H-H-O's attention about 2×.
+        let ratio =
+            |c: &TrainConfig| train_s(c, usize::MAX, 1363.0) / train_s(c, usize::MAX, 155.0);
+        assert!(ratio(&srnn) > 5.0, "{}", ratio(&srnn));
+        assert!((1.5..3.0).contains(&ratio(&hho)), "{}", ratio(&hho));
+        // 4 epochs × 1200 windows: H-H-O on zara2's split took 604 s beside another run.
+        let zara2 = train_s(&hho, usize::MAX, 1363.0);
+        assert!((500.0..800.0).contains(&zara2), "{zara2}");
+    }
 }

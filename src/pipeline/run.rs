@@ -493,7 +493,9 @@ fn estimate_line(
     for ((_, _, job), plan) in jobs.iter().zip(plans) {
         if plan.finished.is_none() {
             to_train += 1;
-            total += estimate::train_s(&job.config()?, usize::MAX);
+            let (train_recs, _) = job.recordings()?;
+            let n2 = estimate::mean_nodes_sq(&train_recs);
+            total += estimate::train_s(&job.config()?, usize::MAX, n2);
             add_evals(None, true, &mut total);
         } else {
             let p = Predictor::open(&plan.dir)?;
