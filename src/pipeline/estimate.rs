@@ -62,16 +62,24 @@ pub fn train_s(cfg: &TrainConfig, train_windows: usize, mean_nodes_sq: f64) -> f
 }
 
 /// Seconds to evaluate a learned model on `set` with `samples` rollouts, one thread: the
-/// rollouts cost about the padded agent pairs times the rollouts (univ's 947 windows at 30
-/// samples took 532–650 s).
+/// rollouts cost about the padded agent pairs times the rollouts. The coefficients were fitted
+/// at full speed (univ's 947 windows at 30 samples took 532–650 s on 2026-12-12) and are scaled
+/// by [`SLOW_DAY`] to the 2026-12-17 table the training rates come from (univ: hh 2327 s, hho
+/// 2511 s, S-RNN 3303 s, Social Attention 3368 s, the CV-origin heads 1478–1712 s).
 pub fn eval_s(set: &WindowSet, samples: usize, learned: bool) -> f64 {
     if !learned {
         return 0.05 + set.agents() as f64 * 2e-5;
     }
     let pairs: usize = set.windows.iter().map(|w| w.agents.len().pow(2)).sum();
     let rollouts = (samples + 2) as f64;
-    1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3
+    SLOW_DAY
+        * (1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3)
 }
+
+/// How much longer a learned evaluation took on 2026-12-17, the day the training rates were
+/// measured, than on 2026-12-12 (univ: 2327–3368 s against 532–650 s), so that both halves of an
+/// estimate are of the same machine.
+const SLOW_DAY: f64 = 4.0;
 
 /// Minutes and seconds, for people.
 pub fn human(s: f64) -> String {
