@@ -9,7 +9,13 @@ use std::path::Path;
 use std::process::Command;
 
 fn git(args: &[&str]) -> Option<String> {
-    let o = Command::new("git").args(args).output().ok()?;
+    // No optional locks: `git status` would otherwise refresh `.git/index`, which this script
+    // watches, and cost one needless rerun.
+    let o = Command::new("git")
+        .env("GIT_OPTIONAL_LOCKS", "0")
+        .args(args)
+        .output()
+        .ok()?;
     o.status
         .success()
         .then(|| String::from_utf8_lossy(&o.stdout).trim().to_string())
@@ -25,7 +31,15 @@ fn main() {
         "cargo:rustc-env=CROWDBENCH_GIT_COMMIT={}",
         commit.unwrap_or_else(|| "unknown".into())
     );
-    for f in [".git/HEAD", ".git/index", "src", "Cargo.toml", "Cargo.lock"] {
+    // `assets` holds the font the figures embed (`include_bytes!`).
+    for f in [
+        ".git/HEAD",
+        ".git/index",
+        "src",
+        "assets",
+        "Cargo.toml",
+        "Cargo.lock",
+    ] {
         if Path::new(f).exists() {
             println!("cargo:rerun-if-changed={f}");
         }

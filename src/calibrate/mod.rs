@@ -260,6 +260,9 @@ fn exit_of(tracks: &[Track], walkers: &[usize], members: &[usize], view: [f64; 4
     let mut approach = [0.0; 2];
     for t in &ts {
         let n = t.points.len();
+        if n < 2 {
+            continue;
+        }
         let back = ((2.0 / t.dt_s).round() as usize).clamp(1, n.saturating_sub(1).max(1));
         let (a, b) = (t.points[n.saturating_sub(1 + back)], t.points[n - 1]);
         let d = [b[0] - a[0], b[1] - a[1]];

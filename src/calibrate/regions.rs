@@ -185,10 +185,25 @@ mod tests {
         // Across the way in: the middle 80 %, as the shared region.
         let shared = rect_of(&last, 1.0, view, 0.25);
         assert_eq!((r[1], r[3]), (shared[1], shared[3]));
-        // Westwards, the mirror image.
+        // Westwards: last seen at x 0.2–2.0; the upper middle one of ten (1.2) starts it, the
+        // 10 % point (0.4) ends it. (With an even count the quantile takes the upper middle
+        // value, so the two directions differ by half the gap between the middle two.)
         let west: Vec<Point> = last.iter().map(|p| [10.0 - p[0], p[1]]).collect();
         let w = exit_rect(&west, [-1.0, 0.0], 0.25, view, 0.25);
         assert!((w[2] - (1.2 - 0.25)).abs() < 1e-9, "{w:?}");
+        assert!((w[0] - 0.4).abs() < 1e-9, "{w:?}");
+        // Away from the view's edge the far side is the 90 % point of the last positions.
+        let inner: Vec<Point> = (0..11).map(|k| [4.0 + 0.2 * k as f64, 5.0]).collect();
+        let i = exit_rect(&inner, [1.0, 0.0], 0.1, view, 0.25);
+        assert!(
+            (i[0] - 5.1).abs() < 1e-9 && (i[2] - 5.8).abs() < 1e-9,
+            "{i:?}"
+        );
+        // No way in to go by: the shared rule's rectangle.
+        assert_eq!(
+            exit_rect(&inner, [0.0, 0.0], 0.1, view, 0.25),
+            rect_of(&inner, 1.0, view, 0.25)
+        );
         assert!(
             w[0] >= 0.25 - 1e-12 && w[2] - w[0] >= EXIT_MIN_DEPTH_M - 1e-9,
             "{w:?}"

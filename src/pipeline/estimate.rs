@@ -38,26 +38,38 @@ fn s_per_window(model: ModelName, preset: Preset, mean_nodes_sq: f64) -> f64 {
     }
 }
 
-/// Mean over the training windows of the squared node count (counted pedestrians plus everyone
-/// else in the window): what a training window costs (see [`s_per_window`]).
-pub fn mean_nodes_sq(recordings: &[crate::data::Recording]) -> f64 {
-    let windows = crate::data::windows_of(recordings, &crate::data::Protocol::default());
-    let sum: f64 = windows
-        .iter()
-        .map(|w| ((w.agents.len() + w.others.len()) as f64).powi(2))
-        .sum();
-    sum / windows.len().max(1) as f64
+/// What a split's training windows cost (see [`s_per_window`]): how many there are, and the
+/// mean over them of the squared node count (counted pedestrians plus everyone else in the
+/// window).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrainCrowd {
+    pub windows: usize,
+    pub mean_nodes_sq: f64,
 }
 
-/// Seconds of one training run (plus its validations), before early stopping, on training
-/// windows whose mean squared node count is `mean_nodes_sq`.
-pub fn train_s(cfg: &TrainConfig, train_windows: usize, mean_nodes_sq: f64) -> f64 {
+impl TrainCrowd {
+    pub fn of(recordings: &[crate::data::Recording]) -> TrainCrowd {
+        let windows = crate::data::windows_of(recordings, &crate::data::Protocol::default());
+        let sum: f64 = windows
+            .iter()
+            .map(|w| ((w.agents.len() + w.others.len()) as f64).powi(2))
+            .sum();
+        TrainCrowd {
+            windows: windows.len(),
+            mean_nodes_sq: sum / windows.len().max(1) as f64,
+        }
+    }
+}
+
+/// Seconds of one training run (plus its validations), before early stopping, on a split of
+/// `crowd`'s training windows (an epoch is all of them unless the config caps it).
+pub fn train_s(cfg: &TrainConfig, crowd: &TrainCrowd) -> f64 {
     let per_epoch = cfg
         .train_windows_per_epoch
-        .unwrap_or(train_windows)
-        .min(train_windows.max(1));
+        .unwrap_or(crowd.windows)
+        .min(crowd.windows.max(1));
     let val = cfg.val_windows.unwrap_or(200) as f64 * 0.01;
-    let per_window = s_per_window(cfg.model, cfg.preset, mean_nodes_sq);
+    let per_window = s_per_window(cfg.model, cfg.preset, crowd.mean_nodes_sq);
     cfg.epochs as f64 * (per_epoch as f64 * per_window + val) + 2.0
 }
 
@@ -72,13 +84,14 @@ pub fn eval_s(set: &WindowSet, samples: usize, learned: bool) -> f64 {
     }
     let pairs: usize = set.windows.iter().map(|w| w.agents.len().pow(2)).sum();
     let rollouts = (samples + 2) as f64;
-    SLOW_DAY
-        * (1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3)
+    SLOW_DAY * (1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3)
 }
 
-/// How much longer a learned evaluation took on 2026-12-17, the day the training rates were
-/// measured, than on 2026-12-12 (univ: 2327–3368 s against 532–650 s), so that both halves of an
-/// estimate are of the same machine.
+/// About how much longer a learned evaluation took on 2026-12-17, the day the training rates
+/// were measured, than at the 2026-12-12 rate (univ: 3.6–6.3× for the learned models, 2.3–3.2×
+/// for the CV-origin heads, with other jobs beside them; 4 is a round middle), so that an
+/// estimate's learned halves are of the same machine. The baselines' evaluations take seconds
+/// and are not scaled.
 const SLOW_DAY: f64 = 4.0;
 
 /// Minutes and seconds, for people.
@@ -113,7 +126,7 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
         } else {
             None
         };
-        let mut nodes_sq = None;
+        let mut crowd = None;
         for &m in &req.models {
             let predictor = match &digest {
                 Some((digest, train)) if m.is_learned() => {
@@ -123,8 +136,8 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
                     let dir = locate(&canonical, &train_cfg, digest);
                     if finished_run(&dir).is_none() {
                         to_train += 1;
-                        let n2 = *nodes_sq.get_or_insert_with(|| mean_nodes_sq(train));
-                        total += train_s(&train_cfg, usize::MAX, n2);
+                        let crowd = crowd.get_or_insert_with(|| TrainCrowd::of(train));
+                        total += train_s(&train_cfg, crowd);
                         None
                     } else {
                         Predictor::open(&dir).ok()
@@ -142,7 +155,7 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
         }
     }
     Ok(format!(
-        "estimated time: about {} on {} core{} ({to_train} training run{} and {to_eval} of {} evaluations to do; rates of the 2-core development machine)",
+        "estimated time: about {} on {} core{} ({to_train} training run{} and {to_eval} of {} evaluations to do; rates of the 2-core development machine on 2026-12-17, when it ran about 3× slower than usual)",
         human(total / workers),
         workers,
         if workers > 1.0 { "s" } else { "" },
@@ -161,12 +174,34 @@ mod tests {
         let hho = TrainConfig::preset(Preset::Default, ModelName::Hho).unwrap();
         // univ's split against zara2's (mean nodes² 155 and 1363, 2026-12-17): S-RNN's edge
         // RNNs make it 7× slower per window there, H-H-O's attention about 2×.
-        let ratio =
-            |c: &TrainConfig| train_s(c, usize::MAX, 1363.0) / train_s(c, usize::MAX, 155.0);
+        let crowd = |n2: f64| TrainCrowd {
+            windows: 2000,
+            mean_nodes_sq: n2,
+        };
+        let ratio = |c: &TrainConfig| train_s(c, &crowd(1363.0)) / train_s(c, &crowd(155.0));
         assert!(ratio(&srnn) > 5.0, "{}", ratio(&srnn));
         assert!((1.5..3.0).contains(&ratio(&hho)), "{}", ratio(&hho));
         // 4 epochs × 1200 windows: H-H-O on zara2's split took 604 s beside another run.
-        let zara2 = train_s(&hho, usize::MAX, 1363.0);
+        let zara2 = train_s(&hho, &crowd(1363.0));
         assert!((500.0..800.0).contains(&zara2), "{zara2}");
+        // The paper preset trains on every window: a finite estimate that grows with them.
+        let paper = TrainConfig::preset(Preset::Paper, ModelName::Hho).unwrap();
+        let (small, large) = (train_s(&paper, &crowd(155.0)), {
+            let mut c = crowd(155.0);
+            c.windows = 4000;
+            train_s(&paper, &c)
+        });
+        assert!(small.is_finite() && large > 1.9 * small, "{small} {large}");
+    }
+
+    #[test]
+    fn the_crowd_of_a_split_counts_every_window_and_its_squared_nodes() {
+        // univ's leave-one-out training part (the other four scenes): 2076 windows, mean
+        // (agents + others)² 154.8, measured with a separate probe on 2026-12-17.
+        let ds = crate::data::Dataset::open("eth_ucy").unwrap();
+        let recs = ds.load("univ", crate::data::Part::Train).unwrap();
+        let c = TrainCrowd::of(&recs);
+        assert_eq!(c.windows, 2076);
+        assert!((c.mean_nodes_sq - 154.8).abs() < 0.05, "{c:?}");
     }
 }

@@ -153,7 +153,7 @@ impl TrainJob {
     }
 
     /// The train and val recordings.
-    pub(super) fn recordings(&self) -> Result<(Vec<Recording>, Vec<Recording>), PipelineError> {
+    fn recordings(&self) -> Result<(Vec<Recording>, Vec<Recording>), PipelineError> {
         let what = || format!("training {}", self.label());
         match &self.data {
             TrainData::Split(ds) => Ok((

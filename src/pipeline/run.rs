@@ -493,9 +493,8 @@ fn estimate_line(
     for ((_, _, job), plan) in jobs.iter().zip(plans) {
         if plan.finished.is_none() {
             to_train += 1;
-            let (train_recs, _) = job.recordings()?;
-            let n2 = estimate::mean_nodes_sq(&train_recs);
-            total += estimate::train_s(&job.config()?, usize::MAX, n2);
+            let crowd = estimate::TrainCrowd::of(&plan.train_recs);
+            total += estimate::train_s(&job.config()?, &crowd);
             add_evals(None, true, &mut total);
         } else {
             let p = Predictor::open(&plan.dir)?;
@@ -507,7 +506,7 @@ fn estimate_line(
         add_evals(Some(&p), false, &mut total);
     }
     Ok(format!(
-        "estimated time: about {} ({to_train} training run{} and {to_eval} evaluation{} to do, {workers} side by side; rates of the 2-core development machine)",
+        "estimated time: about {} ({to_train} training run{} and {to_eval} evaluation{} to do, {workers} side by side; rates of the 2-core development machine on 2026-12-17, when it ran about 3× slower than usual)",
         estimate::human(total / workers.max(1) as f64),
         if to_train == 1 { "" } else { "s" },
         if to_eval == 1 { "" } else { "s" },
