@@ -33,14 +33,15 @@ pub struct MeasuredFlow {
     pub pause_s: [f64; 2],
 }
 
-/// The measurements of the flow whose walkers are `members` (indices into `walkers`), with
-/// its entry and exit regions.
+/// The measurements of the flow whose walkers are `members` (indices into `walkers`), entering
+/// at `origin`; its exit is where they were last seen inside `view` ([`super::exit_of`]).
 pub fn measure_flow(
     tracks: &[Track],
     walkers: &[usize],
     members: &[usize],
     group_of: &[usize],
-    [origin, destination]: [[f64; 4]; 2],
+    origin: [f64; 4],
+    view: [f64; 4],
     recorded_s: f64,
 ) -> MeasuredFlow {
     let ts: Vec<&Track> = members.iter().map(|&w| &tracks[walkers[w]]).collect();
@@ -54,6 +55,7 @@ pub fn measure_flow(
     let n = speeds.len().max(1) as f64;
     let mean = speeds.iter().sum::<f64>() / n;
     let std = (speeds.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n).sqrt();
+    let destination = super::exit_of(&ts, mean, view);
     let stops: Vec<Vec<Stop>> = ts.iter().map(|t| stops_of(t)).collect();
     let dwells: Vec<Stop> = stops
         .iter()

@@ -224,7 +224,8 @@ pub fn measure(recordings: &[Recording]) -> Measured {
             &walkers,
             members,
             &group_of,
-            [region(*o), exit_of(&tracks, &walkers, members, view)],
+            region(*o),
+            view,
             recorded_s,
         ));
     }
@@ -252,13 +253,12 @@ pub fn measure(recordings: &[Recording]) -> Measured {
     }
 }
 
-/// The destination of the flow whose walkers are `members`: where they were last seen, on the
-/// way they arrived (their last 2 s), see [`exit_rect`].
-fn exit_of(tracks: &[Track], walkers: &[usize], members: &[usize], view: [f64; 4]) -> [f64; 4] {
-    let ts: Vec<&Track> = members.iter().map(|&w| &tracks[walkers[w]]).collect();
+/// The destination of a flow whose tracks are `ts` and mean walking speed `speed_m_s`: where
+/// they were last seen, on the way they arrived (their last 2 s), see [`exit_rect`].
+fn exit_of(ts: &[&Track], speed_m_s: f64, view: [f64; 4]) -> [f64; 4] {
     let last: Vec<Point> = ts.iter().filter_map(|t| t.points.last().copied()).collect();
     let mut approach = [0.0; 2];
-    for t in &ts {
+    for t in ts {
         let n = t.points.len();
         if n < 2 {
             continue;
@@ -271,10 +271,8 @@ fn exit_of(tracks: &[Track], walkers: &[usize], members: &[usize], view: [f64; 4
             approach = [approach[0] + d[0] / len, approach[1] + d[1] / len];
         }
     }
-    let speeds: Vec<f64> = ts.iter().filter_map(|t| tracks::walking_speed(t)).collect();
-    let speed = speeds.iter().sum::<f64>() / speeds.len().max(1) as f64;
     let dt = ts.first().map_or(0.4, |t| t.dt_s);
-    exit_rect(&last, approach, 0.5 * speed * dt, view, 0.25).map(|x| round_to(x, 0.01))
+    exit_rect(&last, approach, 0.5 * speed_m_s * dt, view, 0.25).map(|x| round_to(x, 0.01))
 }
 
 /// The fit's figures of a set of crowd statistics.

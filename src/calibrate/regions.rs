@@ -72,10 +72,8 @@ pub fn nearest(centers: &[Point], p: Point) -> usize {
 /// `margin_m`).
 pub fn rect_of(points: &[Point], min_side_m: f64, inside: [f64; 4], margin_m: f64) -> [f64; 4] {
     let axis = |c: usize| {
-        let mut v: Vec<f64> = points.iter().map(|p| p[c]).collect();
-        v.sort_by(f64::total_cmp);
-        let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
-        let (mut lo, mut hi) = (q(0.1), q(0.9));
+        let v = sorted_axis(points, c);
+        let (mut lo, mut hi) = (nearest_rank(&v, 0.1), nearest_rank(&v, 0.9));
         if hi - lo < min_side_m {
             let m = 0.5 * (lo + hi);
             lo = m - 0.5 * min_side_m;
@@ -95,6 +93,19 @@ pub fn rect_of(points: &[Point], min_side_m: f64, inside: [f64; 4], margin_m: f6
     let (x0, x1) = axis(0);
     let (y0, y1) = axis(1);
     [x0, y0, x1, y1]
+}
+
+/// Coordinate `c` of `points`, sorted.
+fn sorted_axis(points: &[Point], c: usize) -> Vec<f64> {
+    let mut v: Vec<f64> = points.iter().map(|p| p[c]).collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// The value of `sorted` (not empty) at share `f`, nearest rank (an even count's median is the
+/// upper middle value).
+fn nearest_rank(sorted: &[f64], f: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * f).round() as usize]
 }
 
 /// A flow's exit: the middle 80 % of its walkers' last points across the way they arrive, and
@@ -123,9 +134,8 @@ pub fn exit_rect(
     } else {
         1
     };
-    let mut v: Vec<f64> = last.iter().map(|p| p[c]).collect();
-    v.sort_by(f64::total_cmp);
-    let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+    let v = sorted_axis(last, c);
+    let q = |f: f64| nearest_rank(&v, f);
     let (a, b) = (inside[c] + margin_m, inside[c + 2] - margin_m);
     let (lo, hi) = if approach[c] > 0.0 {
         let lo = q(0.5) + lead_m;
