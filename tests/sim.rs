@@ -131,6 +131,7 @@ fn some_agents() -> (Env, Vec<AgentState>) {
                 field: Some(k % 2),
                 home: pos,
                 group: (k % 7 == 0) as u32 * (1 + k as u32 / 20),
+                wander_rad: 0.0,
             }
         })
         .collect();
@@ -478,6 +479,7 @@ fn group_members_are_pulled_towards_their_group() {
         field: Some(0),
         home: [x, y],
         group,
+        wander_rad: 0.0,
     };
     let mut grid = Grid::default();
     let velocities = |group: u32, grid: &mut Grid| {

@@ -1,6 +1,7 @@
 //! The integration tests, one module per pipeline stage (ripgrep's layout).
 
 mod anticipation;
+mod bursts;
 mod calibrate;
 mod checkpoint;
 mod ci;
@@ -25,3 +26,4 @@ mod stress;
 mod train;
 mod util;
 mod visits;
+mod wander;

@@ -1,4 +1,4 @@
-//! The fit: simulate the calibrated scenario and correct the two factors that the raw
+//! The fit: simulate the calibrated scenario and correct the three factors that the raw
 //! measurements get wrong (see the module doc of [`super`]).
 
 use std::path::Path;
@@ -32,7 +32,7 @@ impl CalibrateError {
 const SCALE_RANGE: (f64, f64) = (0.5, 3.0);
 
 /// How far a round landed from the real figures: the sum of |ln(synthetic / real)| over the
-/// three, each ratio kept within 1/100 and 100, so a missing figure counts as far as a
+/// four, each ratio kept within 1/100 and 100, so a missing figure counts as far as a
 /// hundredfold miss (it counted 1, less than a 0.3 % standing share against a real 5.5 %,
 /// and such a round could win).
 fn miss(real: &Targets, got: &Targets) -> f64 {
@@ -40,6 +40,7 @@ fn miss(real: &Targets, got: &Targets) -> f64 {
         (real.walking_p50_m_s, got.walking_p50_m_s),
         (real.people_per_frame, got.people_per_frame),
         (real.standing_share, got.standing_share),
+        (real.people_dispersion, got.people_dispersion),
     ]
     .iter()
     .map(|&(r, g)| match (r > 0.0, g > 0.0) {
@@ -57,30 +58,36 @@ fn miss(real: &Targets, got: &Targets) -> f64 {
     .sum()
 }
 
-/// Runs `rounds` rounds from factors (1, 1, 1): each simulates `build([speed, rate, dwell])`
-/// and scales the speed factor by real / synthetic median walking speed, the rate factor by
-/// real / synthetic walkers per frame (people per frame less the `standing` people, who do not
-/// depend on it) and the dwelling factor by real / synthetic standing share. Returns the
+/// The crowd statistics of one simulation of `spec` (validated as the file `path` would be).
+pub fn simulate_stats(spec: &ScenarioSpec, path: &Path) -> Result<CrowdStats, CalibrateError> {
+    let bytes = serde_json::to_vec(spec).unwrap_or_default();
+    let sc = parse_scenario_with(path, &bytes, &limits_of(false))?;
+    let sim = simulate(&sc, &mut |_, _| {})?;
+    Ok(crowd_stats(&[sim.recording]))
+}
+
+/// Runs `rounds` rounds from the factors `start` ((1, 1, 1, 1) for a first fit): each
+/// simulates `build([speed, rate, dwell, burst])` and scales the speed factor by real /
+/// synthetic median walking speed, the rate factor by real / synthetic walkers per frame
+/// (people per frame less the `standing` people, who do not depend on it), the dwelling factor
+/// by real / synthetic standing share and the mean burst size by [`burst_update`]. Returns the
 /// scenario of the round that came closest ([`miss`]): a scenario that was simulated and
 /// measured, never an extrapolation (a correction can overshoot in a crowded scene), that
 /// round's crowd statistics, and every round's figures.
 pub fn fit(
-    build: &dyn Fn([f64; 3]) -> ScenarioSpec,
+    build: &dyn Fn([f64; 4]) -> ScenarioSpec,
     real: Targets,
     standing: f64,
     rounds: usize,
     path: &Path,
+    start: [f64; 4],
 ) -> Result<(ScenarioSpec, CrowdStats, Vec<FitRound>), CalibrateError> {
-    let mut f = [1.0f64; 3];
+    let mut f = start;
     let mut out: Vec<FitRound> = Vec::new();
-    let mut best: Option<(f64, [f64; 3], CrowdStats)> = None;
+    let mut best: Option<(f64, [f64; 4], CrowdStats)> = None;
     let clamp = |x: f64| x.clamp(SCALE_RANGE.0, SCALE_RANGE.1);
     for _ in 0..rounds.max(1) {
-        let spec = build(f);
-        let bytes = serde_json::to_vec(&spec).unwrap_or_default();
-        let sc = parse_scenario_with(path, &bytes, &limits_of(false))?;
-        let sim = simulate(&sc, &mut |_, _| {})?;
-        let stats = crowd_stats(&[sim.recording]);
+        let stats = simulate_stats(&build(f), path)?;
         let got = targets_of(&stats);
         let m = miss(&real, &got);
         if best.as_ref().is_none_or(|b| m < b.0) {
@@ -90,6 +97,7 @@ pub fn fit(
             speed_scale: f[0],
             rate_scale: f[1],
             dwell_scale: f[2],
+            burst_size: f[3],
             got,
             miss: m,
         });
@@ -106,14 +114,41 @@ pub fn fit(
         if got.standing_share > 0.0 {
             f[2] = clamp(f[2] * real.standing_share / got.standing_share);
         }
+        f[3] = burst_update(f[3], real.people_dispersion, got.people_dispersion);
     }
     let (_, chosen, stats) = best.expect("at least one round");
     Ok((build(chosen), stats, out))
 }
 
+/// Largest mean burst size the fit writes.
+const BURST_MAX: f64 = 8.0;
+
+/// The next mean burst size `m` from the real and synthetic dispersion of the people per frame.
+/// A geometric burst of mean m has E[size²]/E[size] = 2m − 1, and the dispersion of a count of
+/// independently arriving bursts grows in proportion to it, so 2m − 1 is scaled by real /
+/// synthetic dispersion: m' = ((2m − 1)·D_real/D_syn + 1)/2, within [1, 8]. Unmeasurable
+/// dispersion leaves m as it is.
+pub fn burst_update(m: f64, real: f64, got: f64) -> f64 {
+    if !(real > 0.0 && got > 0.0) {
+        return m;
+    }
+    (((2.0 * m - 1.0) * real / got + 1.0) / 2.0).clamp(1.0, BURST_MAX)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::{Targets, miss};
+    use super::{Targets, burst_update, miss};
+
+    #[test]
+    fn burst_size_follows_the_dispersion() {
+        // Poisson-like synthetic crowd (1.24) against bursty real hotel (4.06): bursts of 2.14.
+        assert!((burst_update(1.0, 4.06, 1.24) - 2.137).abs() < 1e-3);
+        // Matched: unchanged; too dispersed at size 1: stays at 1 (no "negative" bursts).
+        assert_eq!(burst_update(2.0, 3.0, 3.0), 2.0);
+        assert_eq!(burst_update(1.0, 1.5, 2.0), 1.0);
+        assert_eq!(burst_update(1.7, 0.0, 2.0), 1.7);
+        assert_eq!(burst_update(3.0, 40.0, 1.0), 8.0);
+    }
 
     #[test]
     fn a_missing_figure_counts_as_a_hundredfold_miss() {
@@ -121,6 +156,7 @@ mod tests {
             walking_p50_m_s: w,
             people_per_frame: p,
             standing_share: s,
+            people_dispersion: 2.0,
         };
         let real = t(1.5, 4.6, 0.055);
         assert_eq!(miss(&real, &real), 0.0);

@@ -27,7 +27,9 @@
 //! figures alone miss); the round that came closest is kept. The fit is run with each of two
 //! **avoidances** ([`avoidance`]: the elliptical repulsion, or a weak one with anticipation),
 //! and the one whose walking motion (turning, acceleration, straightness, spacing) is closer to
-//! the real recording is written.
+//! the real recording is written; then a smooth **drift** of the walking direction
+//! ([`wander`]) is tried at a few spreads, and the closest, refitted, is kept if its motion is
+//! closer still.
 //! Nothing is tuned on a train/val/test split: calibration reads the whole recording of the
 //! scene, which is what `bench stats` compares against.
 
@@ -38,6 +40,7 @@ pub mod regions;
 pub mod spec;
 pub mod tracks;
 pub mod visits;
+pub mod wander;
 
 pub use fit::CalibrateError;
 pub use flows::MeasuredFlow;
@@ -92,6 +95,8 @@ pub struct FitRound {
     pub speed_scale: f64,
     pub rate_scale: f64,
     pub dwell_scale: f64,
+    /// Mean arrivals per burst of the walking flows (1: plain Poisson arrivals).
+    pub burst_size: f64,
     pub got: Targets,
     /// Sum of |ln(synthetic / real)| over the three figures; the written scenario is the
     /// round with the smallest.
@@ -107,6 +112,9 @@ pub struct Targets {
     pub standing_share: f64,
     /// Mean people per frame.
     pub people_per_frame: f64,
+    /// Variance over mean of the people per frame (1 for independent Poisson arrivals of lone
+    /// walkers; groups and bursts raise it).
+    pub people_dispersion: f64,
 }
 
 /// A calibrated scenario with its evidence.
@@ -122,6 +130,9 @@ pub struct Calibration {
     pub fit: Vec<FitRound>,
     /// Both avoidances' fits, the chosen one marked ([`avoidance`]).
     pub avoidance: Vec<AvoidanceTrial>,
+    /// The drifts tried at the chosen avoidance, the written one marked (none: no drift)
+    /// ([`wander`]).
+    pub wander: Vec<wander::WanderTrial>,
 }
 
 fn round_to(x: f64, step: f64) -> f64 {
@@ -280,10 +291,16 @@ pub fn targets_of(st: &CrowdStats) -> Targets {
     let speed = st.get("speed_m_s").map(|s| &s.sorted[..]).unwrap_or(&[]);
     let start = speed.partition_point(|&v| v < tracks::WALKING_ABOVE_M_S);
     let mean = |name: &str| st.get(name).and_then(|s| s.summary.mean).unwrap_or(0.0);
+    let ppf = st.get("people_per_frame").map(|s| &s.summary);
+    let dispersion = match ppf.and_then(|s| Some((s.mean?, s.std?))) {
+        Some((m, sd)) if m > 0.0 => sd * sd / m,
+        _ => 0.0,
+    };
     Targets {
         walking_p50_m_s: quantile_sorted(&speed[start..], 0.5).unwrap_or(0.0),
         standing_share: mean("standing"),
         people_per_frame: mean("people_per_frame"),
+        people_dispersion: dispersion,
     }
 }
 
@@ -320,44 +337,34 @@ pub fn calibrate(
     }
     let real_stats = crowd_stats(recordings);
     let real = targets_of(&real_stats);
-    let describe = |[speed, rate, dwell]: [f64; 3], avoidance: Avoidance| {
-        format!(
-            "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), annotation noise {:.3} m; the three factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real).",
-            req.command,
-            crate::VERSION,
-            req.source,
-            measured.flows.len(),
-            measured.walkers - measured.walkers_left_out,
-            measured.walkers,
-            measured.visits.len(),
-            measured.standers,
-            measured.noise_m,
-            real.walking_p50_m_s,
-            real.people_per_frame,
-            real.standing_share,
-            avoidance.describe(),
-        )
+    let describe = |factors: [f64; 4], avoidance: Avoidance, wander: f64| {
+        spec::description(req, &measured, &real, factors, avoidance, wander)
     };
     let standing: f64 = measured.visits.iter().map(|v| v.mean_standing).sum();
-    let mut trials = Vec::new();
-    let mut best: Option<(usize, f64, ScenarioSpec, Vec<FitRound>)> = None;
-    for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
-        let build = |factors: [f64; 3]| {
+    let (m, obs, describe) = (&measured, &obstacles, &describe);
+    let build_with = |avoidance: Avoidance, wander: f64| {
+        move |factors: [f64; 4]| {
             let mut s = spec::scenario_spec(
                 req.name,
-                describe(factors, avoidance),
+                describe(factors, avoidance, wander),
                 req.scene,
                 req.seed,
-                &measured,
-                obstacles.clone(),
+                m,
+                obs.clone(),
                 (factors, avoidance),
             );
             if let Some(d) = req.duration_s {
                 s.simulation.duration_s = Some(d);
             }
-            s
-        };
-        let (spec, stats, rounds) = fit::fit(&build, real, standing, req.rounds, req.path)?;
+            wander::with_wander(s, wander)
+        }
+    };
+    let mut trials = Vec::new();
+    let mut best: Option<(usize, f64, ScenarioSpec, Vec<FitRound>)> = None;
+    for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
+        let build = build_with(avoidance, 0.0);
+        let (spec, stats, rounds) =
+            fit::fit(&build, real, standing, req.rounds, req.path, [1.0; 4])?;
         let motion = avoidance::motion_miss(&real_stats, &stats);
         trials.push(AvoidanceTrial {
             avoidance,
@@ -370,8 +377,29 @@ pub fn calibrate(
             best = Some((k, motion, spec, rounds));
         }
     }
-    let (chosen, _, spec, rounds) = best.expect("two avoidances tried");
+    let (chosen, motion, mut spec, mut rounds) = best.expect("two avoidances tried");
     trials[chosen].chosen = true;
+    // The drift, tried at the chosen avoidance's fitted factors, and the closest one refitted.
+    let mut spreads = wander::try_spreads(&spec, &real_stats, req.path)?;
+    if let Some(k) = wander::best_spread(&spreads, motion) {
+        let start = rounds
+            .iter()
+            .fold(None::<&FitRound>, |b, r| match b {
+                Some(b) if b.miss <= r.miss => Some(b),
+                _ => Some(r),
+            })
+            .map_or([1.0; 4], |r| {
+                [r.speed_scale, r.rate_scale, r.dwell_scale, r.burst_size]
+            });
+        let build = build_with(Avoidance::ALL[chosen], spreads[k].wander_deg);
+        let (s, stats, r) = fit::fit(&build, real, standing, req.rounds, req.path, start)?;
+        let refit = avoidance::motion_miss(&real_stats, &stats);
+        spreads[k].refit_motion_miss = Some(refit);
+        if refit < motion {
+            spreads[k].chosen = true;
+            (spec, rounds) = (s, r);
+        }
+    }
     Ok(Calibration {
         spec,
         measured,
@@ -379,5 +407,6 @@ pub fn calibrate(
         real_stats,
         fit: rounds,
         avoidance: trials,
+        wander: spreads,
     })
 }

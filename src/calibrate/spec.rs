@@ -2,14 +2,18 @@
 //! the fit's factors applied.
 
 use super::avoidance::Avoidance;
-use super::{Measured, NOISE_FROM_M, round_to};
+use super::{CalibrateRequest, Measured, NOISE_FROM_M, Targets, round_to};
 use crate::geometry::ObstacleSpec;
 use crate::scenario::spec::{
-    BoundsSpec, DwellSpec, FlowSpec, GroupSpec, PauseSpec, RegionSpec, ScenarioSpec,
+    BoundsSpec, BurstSpec, DwellSpec, FlowSpec, GroupSpec, PauseSpec, RegionSpec, ScenarioSpec,
     SimulationSpec, SpeedSpec,
 };
 
-/// The scenario of `measured` with the fit's three factors and the avoidance applied.
+/// Walking flows arrive in bursts when the fit's mean burst size is at least this (below, the
+/// key is left out: plain Poisson arrivals).
+pub const BURSTS_FROM: f64 = 1.05;
+
+/// The scenario of `measured` with the fit's four factors and the avoidance applied.
 pub fn scenario_spec(
     name: &str,
     description: String,
@@ -17,7 +21,7 @@ pub fn scenario_spec(
     seed: u64,
     measured: &Measured,
     obstacles: Vec<ObstacleSpec>,
-    ([speed_scale, rate_scale, dwell_scale], avoidance): ([f64; 3], Avoidance),
+    ([speed_scale, rate_scale, dwell_scale, burst_size], avoidance): ([f64; 4], Avoidance),
 ) -> ScenarioSpec {
     let v = measured.view;
     let r3 = |x: f64| round_to(x, 0.001);
@@ -57,6 +61,10 @@ pub fn scenario_spec(
                 rate_per_min: r3(f.pause_rate_per_min),
                 duration_s: f.pause_s,
             }),
+            bursts: (burst_size >= BURSTS_FROM).then(|| BurstSpec {
+                mean_size: r3(burst_size),
+                within_s: None,
+            }),
         })
         .chain(measured.visits.iter().enumerate().map(|(i, v)| {
             let square = RegionSpec {
@@ -83,6 +91,7 @@ pub fn scenario_spec(
                     duration_s: v.stay_s,
                 }),
                 pauses: None,
+                bursts: None,
             }
         }))
         .collect();
@@ -113,4 +122,42 @@ pub fn scenario_spec(
         split: Default::default(),
         protocol: Default::default(),
     }
+}
+
+/// The written scenario's description: where it came from, what was measured and fitted.
+pub fn description(
+    req: &CalibrateRequest<'_>,
+    measured: &Measured,
+    real: &Targets,
+    [speed, rate, dwell, burst]: [f64; 4],
+    avoidance: Avoidance,
+    wander: f64,
+) -> String {
+    format!(
+        "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), {}, annotation noise {:.3} m; the four factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame (variance / mean {:.2}) and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (of 0, 6, 12, 18 and 24°, the one whose walking motion is closest).",
+        req.command,
+        crate::VERSION,
+        req.source,
+        measured.flows.len(),
+        measured.walkers - measured.walkers_left_out,
+        measured.walkers,
+        measured.visits.len(),
+        measured.standers,
+        if burst >= BURSTS_FROM {
+            format!("walkers arriving in bursts of {burst:.3} on average")
+        } else {
+            "walkers arriving one at a time (Poisson)".to_string()
+        },
+        measured.noise_m,
+        real.walking_p50_m_s,
+        real.people_per_frame,
+        real.people_dispersion,
+        real.standing_share,
+        avoidance.describe(),
+        if wander > 0.0 {
+            format!("a smooth drift of the walking direction, spread {wander}°")
+        } else {
+            "none".to_string()
+        },
+    )
 }

@@ -121,8 +121,8 @@ fn summary(c: &Calibration) -> String {
     }
     let t = |x: &crate::calibrate::Targets| {
         format!(
-            "walking {:.3} m/s, {:.2} people per frame, standing {:.3}",
-            x.walking_p50_m_s, x.people_per_frame, x.standing_share
+            "walking {:.3} m/s, {:.2} people per frame (variance / mean {:.2}), standing {:.3}",
+            x.walking_p50_m_s, x.people_per_frame, x.people_dispersion, x.standing_share
         )
     };
     s.push_str("\navoidance (each fitted; motion miss: sum of W1/σ over turning, acceleration, straightness and neighbour distance):\n");
@@ -135,17 +135,33 @@ fn summary(c: &Calibration) -> String {
             if a.chosen { "  (written)" } else { "" }
         ));
     }
+    s.push_str("\nwandering at the written avoidance (one simulation each at its fitted factors; the closest refitted):\n");
+    for w in &c.wander {
+        s.push_str(&format!(
+            "  {:.0}°: motion miss {:.3}{}{}\n",
+            w.wander_deg,
+            w.motion_miss,
+            w.refit_motion_miss
+                .map(|m| format!(", refitted {m:.3}"))
+                .unwrap_or_default(),
+            if w.chosen { "  (written)" } else { "" }
+        ));
+    }
+    if !c.wander.iter().any(|w| w.chosen) {
+        s.push_str("  none written: walking straight came closest\n");
+    }
     s.push_str(&format!(
         "\nfit of the written one (real: {}):\n",
         t(&c.real)
     ));
     for (k, f) in c.fit.iter().enumerate() {
         s.push_str(&format!(
-            "  round {}: speed × {:.3}, rate × {:.3}, dwelling × {:.3} → {} (miss {:.3})\n",
+            "  round {}: speed × {:.3}, rate × {:.3}, dwelling × {:.3}, bursts of {:.3} → {} (miss {:.3})\n",
             k + 1,
             f.speed_scale,
             f.rate_scale,
             f.dwell_scale,
+            f.burst_size,
             t(&f.got),
             f.miss
         ));
@@ -254,6 +270,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
             "measured": c.measured,
             "fit": c.fit,
             "avoidance": c.avoidance,
+            "wander": c.wander,
             "real": c.real,
             "real_stats": c.real_stats.stats,
         });

@@ -112,6 +112,7 @@ pub struct Flow {
     pub groups: Option<Groups>,
     pub dwell: Option<Dwell>,
     pub pauses: Option<Pauses>,
+    pub bursts: Option<Bursts>,
 }
 
 impl Flow {
@@ -137,6 +138,13 @@ pub struct Pauses {
     pub rate_per_min: f64,
     pub min_s: f64,
     pub max_s: f64,
+}
+
+/// Bursty arrivals, validated (see `spec::BurstSpec`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bursts {
+    pub mean_size: f64,
+    pub within_s: f64,
 }
 
 /// People standing still around a point.
@@ -171,6 +179,11 @@ pub struct SocialForce {
     pub anticipation_horizon_s: f64,
     pub anticipation_range_m: f64,
     pub anticipation_max_m_s2: f64,
+    /// Stationary spread of a walker's smooth drift off its shortest path, degrees
+    /// ([`crate::sim::wander`]); 0: off.
+    pub wander_deg: f64,
+    /// Correlation time of the drift, s.
+    pub wander_tau_s: f64,
 }
 
 impl Default for SocialForce {
@@ -195,6 +208,8 @@ impl Default for SocialForce {
             anticipation_horizon_s: 4.0,
             anticipation_range_m: 5.0,
             anticipation_max_m_s2: 5.0,
+            wander_deg: 0.0,
+            wander_tau_s: 4.0,
         }
     }
 }

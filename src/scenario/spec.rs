@@ -123,6 +123,24 @@ pub struct FlowSpec {
     /// Stop-and-go: short pauses wherever the walker happens to be (default: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pauses: Option<PauseSpec>,
+    /// Arrivals in bursts (people off a tram, out of a lecture) instead of one at a time
+    /// (default: none, plain Poisson arrivals).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bursts: Option<BurstSpec>,
+}
+
+/// Bursty arrivals: the flow's Poisson events come at `rate_per_min / mean_size`, and each
+/// brings a burst of arrivals (lone walkers or walking groups, as `groups` draws them) whose
+/// size is geometric with mean `mean_size`, spread uniformly over `within_s` after the event.
+/// The mean arrival rate stays `rate_per_min`; the count of people in view varies more.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BurstSpec {
+    /// Mean arrivals per burst, 1 ≤ m ≤ 20 (1: plain Poisson arrivals).
+    pub mean_size: f64,
+    /// Time over which a burst's arrivals spread, s (default 5).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub within_s: Option<f64>,
 }
 
 /// Stopping at a spot on the way. A walking group decides, picks and stays as one.
@@ -232,6 +250,13 @@ pub struct SocialForceSpec {
     /// Cap on one neighbour's anticipation acceleration, m/s² [5].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anticipation_max_m_s2: Option<f64>,
+    /// Wandering: stationary spread of a smooth drift of each walker's desired direction off
+    /// its shortest path, degrees (real paths bend gently; `sim::wander`); 0 switches it off [0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wander_deg: Option<f64>,
+    /// Correlation time of the drift, s [4].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wander_tau_s: Option<f64>,
 }
 
 /// Simulation timing.

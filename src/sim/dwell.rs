@@ -198,6 +198,7 @@ mod tests {
             groups: None,
             dwell,
             pauses,
+            bursts: None,
         }
     }
 

@@ -10,6 +10,7 @@ pub mod dwell;
 pub mod forces;
 pub mod route;
 pub mod steer;
+pub mod wander;
 pub mod world;
 
 use serde::Serialize;

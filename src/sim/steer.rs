@@ -8,6 +8,7 @@ use super::forces::{
     norm, obstacle_repulsion, ped_repulsion, scale, sub, unit,
 };
 use super::route::{Field, Raster};
+use super::wander::rotate;
 use crate::geometry::Obstacle;
 use crate::scenario::{Rect, Region, SocialForce};
 
@@ -36,6 +37,9 @@ pub struct AgentState {
     pub home: V2,
     /// Walking group (0: walks alone).
     pub group: u32,
+    /// Offset of a walker's desired direction from its floor field's, radians
+    /// ([`super::wander`]; 0 without wandering).
+    pub wander_rad: f64,
 }
 
 /// The static environment of the force computation.
@@ -347,7 +351,11 @@ pub fn desired_velocities(
     for (i, a) in agents.iter().enumerate() {
         let target = env.target(a);
         let to_target = sub(target, a.pos);
-        let e = unit(to_target);
+        let e = if a.wander_rad == 0.0 {
+            unit(to_target)
+        } else {
+            rotate(unit(to_target), a.wander_rad)
+        };
         let heading = if norm(a.vel) > 0.1 { unit(a.vel) } else { e };
         let standing = a.field.is_none();
         // A walker's terms add up in one sum (in the order they always did); a standing agent's

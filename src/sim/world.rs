@@ -16,10 +16,12 @@ use rapier2d::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyHandle, Vector a
 use super::dwell::{Action, Behaviour};
 use super::forces::{V2, norm, sub};
 use super::steer::{AgentState, Env, Grid, OUT_OF_BOUNDS_M, desired_velocities};
+use super::wander::{Wander, WanderStep};
 use super::{RunStats, SimError};
 use crate::data::Row;
 use crate::scenario::{Flow, Region, Scenario};
 
+mod drift;
 mod spawn;
 
 /// One pedestrian in the world.
@@ -32,6 +34,8 @@ struct Agent {
     anchor: V2,
     anchor_t: f64,
     behaviour: Behaviour,
+    /// Its drift ([`super::wander`]), drawn on its first step; `None` without wandering.
+    wander: Option<Wander>,
 }
 
 struct FlowState {
@@ -41,6 +45,8 @@ struct FlowState {
     field: usize,
     /// Floor field of each dwell spot of the flow.
     spot_fields: Vec<usize>,
+    /// Arrival times still to come of the bursts already begun (`bursts` flows only).
+    burst_arrivals: Vec<f64>,
 }
 
 /// Advances a walker's waiting and dwelling plan ([`Behaviour::step`]) after the physics step
@@ -79,6 +85,10 @@ pub struct Simulation<'a> {
     rng: ChaCha8Rng,
     /// The annotation noise's own stream ([`Simulation::record`]).
     noise_rng: ChaCha8Rng,
+    /// The wandering's own stream and step constants (`None`: `wander_deg` is 0), so a scene
+    /// without wandering draws nothing from it and simulates as before.
+    wander_rng: ChaCha8Rng,
+    wander_step: Option<WanderStep>,
     next_id: i64,
     next_group: u32,
     step: u64,
@@ -142,6 +152,7 @@ impl<'a> Simulation<'a> {
                 pending: Default::default(),
                 field,
                 spot_fields,
+                burst_arrivals: Vec::new(),
             });
         }
         let env = Env::new(
@@ -158,6 +169,14 @@ impl<'a> Simulation<'a> {
             flows,
             rng: ChaCha8Rng::seed_from_u64(sc.seed),
             noise_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x006e_6f69_7365),
+            wander_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x0000_7761_6e64_6572),
+            wander_step: (sc.social_force.wander_deg > 0.0).then(|| {
+                WanderStep::new(
+                    sc.timing.dt_s,
+                    sc.social_force.wander_tau_s,
+                    sc.social_force.wander_deg,
+                )
+            }),
             next_id: 1,
             next_group: 1,
             step: 0,
@@ -257,39 +276,6 @@ impl<'a> Simulation<'a> {
         }
     }
 
-    /// The overlap bound ([`super::contact`]): bodies moved apart, clear of obstacles and the
-    /// bounds.
-    fn separate_bodies(&mut self) {
-        let mut pos: Vec<V2> = Vec::with_capacity(self.agents.len());
-        let mut radius = Vec::with_capacity(self.agents.len());
-        for a in &self.agents {
-            let Some(b) = self.world.bodies.get(a.body) else {
-                return;
-            };
-            let p = b.translation();
-            pos.push([p.x as f64, p.y as f64]);
-            radius.push(a.state.radius);
-        }
-        let (env, bounds) = (&self.env, self.sc.bounds);
-        let free = |i: usize, p: V2| {
-            let r = radius[i];
-            p[0] >= bounds.min[0] + r
-                && p[1] >= bounds.min[1] + r
-                && p[0] <= bounds.max[0] - r
-                && p[1] <= bounds.max[1] - r
-                && env
-                    .near(p)
-                    .iter()
-                    .all(|&k| env.obstacles[k as usize].distance(p) >= r)
-        };
-        super::contact::separate(&mut pos, &radius, super::contact::SWEEPS, &free);
-        for (a, p) in self.agents.iter().zip(&pos) {
-            if let Some(b) = self.world.bodies.get_mut(a.body) {
-                b.set_translation(rv(*p), true);
-            }
-        }
-    }
-
     /// Agents currently in the scene.
     pub fn num_agents(&self) -> usize {
         self.agents.len()
@@ -298,6 +284,7 @@ impl<'a> Simulation<'a> {
     /// Advances one step (see the module doc).
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.sc.timing.dt_s;
+        self.advance_wander();
         self.frozen.clear();
         self.frozen.extend(self.agents.iter().map(|a| a.state));
         let m = desired_velocities(&self.frozen, &self.env, dt, &mut self.grid, &mut self.vels);

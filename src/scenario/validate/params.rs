@@ -131,6 +131,20 @@ pub fn social_force(c: &mut Ctx, s: &ScenarioSpec) -> SocialForce {
             |x| x > 0.0 && x <= 50.0,
             "an acceleration in m/s², 0 < a ≤ 50",
         ),
+        wander_deg: c.num(
+            "social_force.wander_deg",
+            f.wander_deg,
+            d.wander_deg,
+            |x| (0.0..=45.0).contains(&x),
+            "an angle in degrees, 0 ≤ θ ≤ 45",
+        ),
+        wander_tau_s: c.num(
+            "social_force.wander_tau_s",
+            f.wander_tau_s,
+            d.wander_tau_s,
+            |x| (0.5..=60.0).contains(&x),
+            "a time in seconds, 0.5 ≤ τ ≤ 60",
+        ),
     }
 }
 

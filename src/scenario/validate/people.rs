@@ -191,6 +191,10 @@ pub fn flows(c: &mut Ctx, s: &ScenarioSpec, g: &Geometry) -> Vec<Flow> {
             .pauses
             .as_ref()
             .and_then(|p| super::stops::pauses(c, &format!("{at}.pauses"), p));
+        let bursts = f
+            .bursts
+            .as_ref()
+            .and_then(|b| super::stops::bursts(c, &format!("{at}.bursts"), b));
         if let (Some(origin), Some(destination), Some(initial_region)) =
             (origin, destination, initial_rect)
         {
@@ -207,6 +211,7 @@ pub fn flows(c: &mut Ctx, s: &ScenarioSpec, g: &Geometry) -> Vec<Flow> {
                 groups,
                 dwell,
                 pauses,
+                bursts,
             });
         }
     }

@@ -4,8 +4,8 @@
 use super::ctx::{Ctx, region};
 use crate::error::num;
 use crate::geometry::Obstacle;
-use crate::scenario::spec::{DwellSpec, PauseSpec, RegionSpec};
-use crate::scenario::{Dwell, Pauses, Rect};
+use crate::scenario::spec::{BurstSpec, DwellSpec, PauseSpec, RegionSpec};
+use crate::scenario::{Bursts, Dwell, Pauses, Rect};
 
 /// `[min, max]` durations in seconds with 0 < min ≤ max ≤ 3600.
 fn durations(c: &mut Ctx, at: &str, d: [f64; 2]) -> bool {
@@ -104,5 +104,28 @@ pub(super) fn pauses(c: &mut Ctx, at: &str, p: &PauseSpec) -> Option<Pauses> {
         rate_per_min: p.rate_per_min,
         min_s: p.duration_s[0],
         max_s: p.duration_s[1],
+    })
+}
+
+/// Validates a flow's `bursts`.
+pub(super) fn bursts(c: &mut Ctx, at: &str, b: &BurstSpec) -> Option<Bursts> {
+    let size_ok = b.mean_size.is_finite() && (1.0..=20.0).contains(&b.mean_size);
+    if !size_ok {
+        c.push(
+            format!("{at}.mean_size"),
+            num(b.mean_size),
+            "mean arrivals per burst, 1 ≤ m ≤ 20",
+        );
+    }
+    let within = c.num(
+        &format!("{at}.within_s"),
+        b.within_s,
+        5.0,
+        |x| x > 0.0 && x <= 60.0,
+        "a time in seconds, 0 < t ≤ 60",
+    );
+    size_ok.then_some(Bursts {
+        mean_size: b.mean_size,
+        within_s: within,
     })
 }

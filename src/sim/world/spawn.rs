@@ -33,8 +33,12 @@ impl Simulation<'_> {
         (f.dwell.is_some() || f.pauses.is_some()).then(|| self.rng.random::<u64>())
     }
 
+    /// The gap to the flow's next Poisson event: an arrival, or with `bursts` the start of a
+    /// burst (events at `rate / mean_size`, so the mean arrival rate stays the flow's).
     pub(super) fn draw_gap(&mut self, fi: usize) -> f64 {
-        let rate_s = self.sc.flows[fi].rate_per_min / 60.0;
+        let f = &self.sc.flows[fi];
+        let per_event = f.bursts.map_or(1.0, |b| b.mean_size);
+        let rate_s = f.rate_per_min / 60.0 / per_event;
         match Exp::new(rate_s) {
             Ok(e) => e.sample(&mut self.rng),
             Err(_) => f64::INFINITY,
@@ -99,6 +103,7 @@ impl Simulation<'_> {
             field: flow.map(|f| f.1),
             home: p,
             group,
+            wander_rad: 0.0,
         };
         self.next_id += 1;
         let t = self.time_s();
@@ -109,6 +114,7 @@ impl Simulation<'_> {
             anchor: p,
             anchor_t: t,
             behaviour: Behaviour::none(),
+            wander: None,
         });
     }
 
@@ -200,19 +206,53 @@ impl Simulation<'_> {
         false
     }
 
+    /// A burst begun at `t0`: its size drawn geometric with mean `mean_size` (the event's own
+    /// arrival and `k` more with P(k) = (1 − q)·qᵏ, q = (m − 1)/m; at most 60 more), the extra
+    /// arrivals' times uniform in `[t0, t0 + within_s)`.
+    fn begin_burst(&mut self, fi: usize, t0: f64) {
+        let Some(b) = self.sc.flows[fi].bursts.filter(|b| b.mean_size > 1.0) else {
+            return;
+        };
+        let q = (b.mean_size - 1.0) / b.mean_size;
+        let mut k = 0;
+        while k < 60 && self.rng.random::<f64>() < q {
+            k += 1;
+        }
+        for _ in 0..k {
+            let at = t0 + b.within_s * self.rng.random::<f64>();
+            self.flows[fi].burst_arrivals.push(at);
+        }
+    }
+
+    /// The size of one arrival: a walking group (as the flow's `groups` draws it) or 1.
+    fn draw_group_size(&mut self, fi: usize) -> u32 {
+        match self.sc.flows[fi].groups.clone() {
+            Some(g) if self.rng.random::<f64>() < g.fraction => {
+                self.rng.random_range(g.min_size..=g.max_size)
+            }
+            _ => 1,
+        }
+    }
+
     pub(super) fn arrivals(&mut self) {
         let t = self.time_s();
         for fi in 0..self.flows.len() {
             while self.flows[fi].next_arrival_s <= t {
-                let size = match self.sc.flows[fi].groups.clone() {
-                    Some(g) if self.rng.random::<f64>() < g.fraction => {
-                        self.rng.random_range(g.min_size..=g.max_size)
-                    }
-                    _ => 1,
-                };
+                let t0 = self.flows[fi].next_arrival_s;
+                let size = self.draw_group_size(fi);
                 self.flows[fi].pending.push_back(size);
+                self.begin_burst(fi, t0);
                 let gap = self.draw_gap(fi);
                 self.flows[fi].next_arrival_s += gap;
+            }
+            // A burst's later arrivals, in the order they were drawn (deterministic).
+            if !self.flows[fi].burst_arrivals.is_empty() {
+                let due: Vec<f64> = self.flows[fi].burst_arrivals.clone();
+                self.flows[fi].burst_arrivals.retain(|&at| at > t);
+                for _ in due.iter().filter(|&&at| at <= t) {
+                    let size = self.draw_group_size(fi);
+                    self.flows[fi].pending.push_back(size);
+                }
             }
             // At most three groups a step per flow find their place; the rest wait.
             for _ in 0..3 {

@@ -1,0 +1,65 @@
+//! The per-step passes over every agent besides steering: the wandering drift of walkers'
+//! directions ([`crate::sim::wander`]) and the overlap bound ([`crate::sim::contact`]). Split
+//! from `world.rs`: the same `Simulation`, its state private to the world module.
+
+use rand_distr::{Distribution, StandardNormal};
+
+use super::{Simulation, rv};
+use crate::sim::forces::V2;
+
+impl Simulation<'_> {
+    /// Advances every walker's drift by one step, in agent order (deterministic), and sets the
+    /// offset its steering reads. Standing agents keep theirs at 0 (they hold a spot).
+    pub(super) fn advance_wander(&mut self) {
+        let Some(st) = self.wander_step else {
+            return;
+        };
+        for a in &mut self.agents {
+            let rng = &mut self.wander_rng;
+            let mut z = || -> f64 { StandardNormal.sample(rng) };
+            let w = match a.wander {
+                Some(w) => st.advance(w, z()),
+                None => st.start(z(), z()),
+            };
+            a.wander = Some(w);
+            a.state.wander_rad = if a.state.field.is_some() {
+                st.angle(w)
+            } else {
+                0.0
+            };
+        }
+    }
+
+    /// The overlap bound ([`crate::sim::contact`]): bodies moved apart, clear of obstacles and the
+    /// bounds.
+    pub(super) fn separate_bodies(&mut self) {
+        let mut pos: Vec<V2> = Vec::with_capacity(self.agents.len());
+        let mut radius = Vec::with_capacity(self.agents.len());
+        for a in &self.agents {
+            let Some(b) = self.world.bodies.get(a.body) else {
+                return;
+            };
+            let p = b.translation();
+            pos.push([p.x as f64, p.y as f64]);
+            radius.push(a.state.radius);
+        }
+        let (env, bounds) = (&self.env, self.sc.bounds);
+        let free = |i: usize, p: V2| {
+            let r = radius[i];
+            p[0] >= bounds.min[0] + r
+                && p[1] >= bounds.min[1] + r
+                && p[0] <= bounds.max[0] - r
+                && p[1] <= bounds.max[1] - r
+                && env
+                    .near(p)
+                    .iter()
+                    .all(|&k| env.obstacles[k as usize].distance(p) >= r)
+        };
+        crate::sim::contact::separate(&mut pos, &radius, crate::sim::contact::SWEEPS, &free);
+        for (a, p) in self.agents.iter().zip(&pos) {
+            if let Some(b) = self.world.bodies.get_mut(a.body) {
+                b.set_translation(rv(*p), true);
+            }
+        }
+    }
+}
