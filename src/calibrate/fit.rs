@@ -32,30 +32,33 @@ impl CalibrateError {
 const SCALE_RANGE: (f64, f64) = (0.5, 3.0);
 
 /// How far a round landed from the real figures: the sum of |ln(synthetic / real)| over the
-/// four, each ratio kept within 1/100 and 100, so a missing figure counts as far as a
+/// three (four with `bursts`: the dispersion of the people per frame too), each ratio kept within 1/100 and 100, so a missing figure counts as far as a
 /// hundredfold miss (it counted 1, less than a 0.3 % standing share against a real 5.5 %,
 /// and such a round could win).
-fn miss(real: &Targets, got: &Targets) -> f64 {
-    [
+fn miss(real: &Targets, got: &Targets, bursts: bool) -> f64 {
+    let mut pairs = vec![
         (real.walking_p50_m_s, got.walking_p50_m_s),
         (real.people_per_frame, got.people_per_frame),
         (real.standing_share, got.standing_share),
-        (real.people_dispersion, got.people_dispersion),
-    ]
-    .iter()
-    .map(|&(r, g)| match (r > 0.0, g > 0.0) {
-        (false, false) => 0.0,
-        (true, _) | (_, true) => {
-            let ratio = if r > 0.0 { g / r } else { f64::INFINITY };
-            if ratio.is_nan() {
-                // A figure that could not be measured is as far as it gets.
-                100f64.ln()
-            } else {
-                ratio.clamp(0.01, 100.0).ln().abs()
+    ];
+    if bursts {
+        pairs.push((real.people_dispersion, got.people_dispersion));
+    }
+    pairs
+        .iter()
+        .map(|&(r, g)| match (r > 0.0, g > 0.0) {
+            (false, false) => 0.0,
+            (true, _) | (_, true) => {
+                let ratio = if r > 0.0 { g / r } else { f64::INFINITY };
+                if ratio.is_nan() {
+                    // A figure that could not be measured is as far as it gets.
+                    100f64.ln()
+                } else {
+                    ratio.clamp(0.01, 100.0).ln().abs()
+                }
             }
-        }
-    })
-    .sum()
+        })
+        .sum()
 }
 
 /// The crowd statistics of one simulation of `spec` (validated as the file `path` would be).
@@ -70,7 +73,8 @@ pub fn simulate_stats(spec: &ScenarioSpec, path: &Path) -> Result<CrowdStats, Ca
 /// simulates `build([speed, rate, dwell, burst])` and scales the speed factor by real /
 /// synthetic median walking speed, the rate factor by real / synthetic walkers per frame
 /// (people per frame less the `standing` people, who do not depend on it), the dwelling factor
-/// by real / synthetic standing share and the mean burst size by [`burst_update`]. Returns the
+/// by real / synthetic standing share and, with `bursts`, the mean burst size by
+/// [`burst_update`] (without, it stays at `start`'s). Returns the
 /// scenario of the round that came closest ([`miss`]): a scenario that was simulated and
 /// measured, never an extrapolation (a correction can overshoot in a crowded scene), that
 /// round's crowd statistics, and every round's figures.
@@ -79,6 +83,7 @@ pub fn fit(
     real: Targets,
     standing: f64,
     rounds: usize,
+    bursts: bool,
     path: &Path,
     start: [f64; 4],
 ) -> Result<(ScenarioSpec, CrowdStats, Vec<FitRound>), CalibrateError> {
@@ -89,7 +94,7 @@ pub fn fit(
     for _ in 0..rounds.max(1) {
         let stats = simulate_stats(&build(f), path)?;
         let got = targets_of(&stats);
-        let m = miss(&real, &got);
+        let m = miss(&real, &got, bursts);
         if best.as_ref().is_none_or(|b| m < b.0) {
             best = Some((m, f, stats));
         }
@@ -114,7 +119,9 @@ pub fn fit(
         if got.standing_share > 0.0 {
             f[2] = clamp(f[2] * real.standing_share / got.standing_share);
         }
-        f[3] = burst_update(f[3], real.people_dispersion, got.people_dispersion);
+        if bursts {
+            f[3] = burst_update(f[3], real.people_dispersion, got.people_dispersion);
+        }
     }
     let (_, chosen, stats) = best.expect("at least one round");
     Ok((build(chosen), stats, out))
@@ -159,12 +166,19 @@ mod tests {
             people_dispersion: 2.0,
         };
         let real = t(1.5, 4.6, 0.055);
-        assert_eq!(miss(&real, &real), 0.0);
-        let none = miss(&real, &t(1.5, 4.6, 0.0));
-        let few = miss(&real, &t(1.5, 4.6, 0.003));
+        assert_eq!(miss(&real, &real, true), 0.0);
+        // The dispersion counts only when bursts are fitted.
+        let bursty = Targets {
+            people_dispersion: 4.0,
+            ..real
+        };
+        assert_eq!(miss(&real, &bursty, false), 0.0);
+        assert!((miss(&real, &bursty, true) - 2f64.ln()).abs() < 1e-12);
+        let none = miss(&real, &t(1.5, 4.6, 0.0), false);
+        let few = miss(&real, &t(1.5, 4.6, 0.003), false);
         assert!((none - 100f64.ln()).abs() < 1e-12, "{none}");
         assert!(few < none, "{few} vs {none}");
-        assert!((miss(&t(1.5, 4.6, 0.0), &t(1.5, 4.6, 0.2)) - 100f64.ln()).abs() < 1e-12);
-        assert!((miss(&real, &t(f64::NAN, 4.6, 0.055)) - 100f64.ln()).abs() < 1e-12);
+        assert!((miss(&t(1.5, 4.6, 0.0), &t(1.5, 4.6, 0.2), false) - 100f64.ln()).abs() < 1e-12);
+        assert!((miss(&real, &t(f64::NAN, 4.6, 0.055), true) - 100f64.ln()).abs() < 1e-12);
     }
 }

@@ -321,6 +321,9 @@ pub struct CalibrateRequest<'a> {
     /// Simulated duration, s (`None`: the real recording's length): a longer run gives the
     /// same crowd more windows to train and test on.
     pub duration_s: Option<f64>,
+    /// Fit bursty arrivals too (the fourth factor; without it every flow arrives one at a time
+    /// and the dispersion does not count in the fit's miss).
+    pub bursts: bool,
     /// The scenario file's path (named in messages; nothing is written there by this).
     pub path: &'a std::path::Path,
 }
@@ -363,8 +366,9 @@ pub fn calibrate(
     let mut best: Option<(usize, f64, ScenarioSpec, Vec<FitRound>)> = None;
     for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
         let build = build_with(avoidance, 0.0);
-        let (spec, stats, rounds) =
-            fit::fit(&build, real, standing, req.rounds, req.path, [1.0; 4])?;
+        let (spec, stats, rounds) = fit::fit(
+            &build, real, standing, req.rounds, req.bursts, req.path, [1.0; 4],
+        )?;
         let motion = avoidance::motion_miss(&real_stats, &stats);
         trials.push(AvoidanceTrial {
             avoidance,
@@ -392,7 +396,9 @@ pub fn calibrate(
                 [r.speed_scale, r.rate_scale, r.dwell_scale, r.burst_size]
             });
         let build = build_with(Avoidance::ALL[chosen], spreads[k].wander_deg);
-        let (s, stats, r) = fit::fit(&build, real, standing, req.rounds, req.path, start)?;
+        let (s, stats, r) = fit::fit(
+            &build, real, standing, req.rounds, req.bursts, req.path, start,
+        )?;
         let refit = avoidance::motion_miss(&real_stats, &stats);
         spreads[k].refit_motion_miss = Some(refit);
         if refit < motion {

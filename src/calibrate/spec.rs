@@ -13,7 +13,8 @@ use crate::scenario::spec::{
 /// key is left out: plain Poisson arrivals).
 pub const BURSTS_FROM: f64 = 1.05;
 
-/// The scenario of `measured` with the fit's four factors and the avoidance applied.
+/// The scenario of `measured` with the fit's factors (speed, rate, dwelling, burst size) and
+/// the avoidance applied.
 pub fn scenario_spec(
     name: &str,
     description: String,
@@ -134,7 +135,7 @@ pub fn description(
     wander: f64,
 ) -> String {
     format!(
-        "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), {}, annotation noise {:.3} m; the four factors fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame (variance / mean {:.2}) and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (of 0, 6, 12, 18 and 24°, the one whose walking motion is closest).",
+        "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), {}, annotation noise {:.3} m; the {} fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame{} and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (of 0, 6, 12, 18 and 24°, the one whose walking motion is closest).",
         req.command,
         crate::VERSION,
         req.source,
@@ -149,9 +150,18 @@ pub fn description(
             "walkers arriving one at a time (Poisson)".to_string()
         },
         measured.noise_m,
+        if req.bursts {
+            "four factors (with the burst size)"
+        } else {
+            "three factors"
+        },
         real.walking_p50_m_s,
         real.people_per_frame,
-        real.people_dispersion,
+        if req.bursts {
+            format!(" (variance / mean {:.2})", real.people_dispersion)
+        } else {
+            String::new()
+        },
         real.standing_share,
         avoidance.describe(),
         if wander > 0.0 {

@@ -49,6 +49,11 @@ pub struct CalibrateArgs {
     /// at this length; a longer run gives more windows to train and test on.
     #[arg(long)]
     pub duration_s: Option<f64>,
+    /// Also fit bursty arrivals (`flows[].bursts`) to the real variance of the people in view.
+    /// Off by default: on hotel it matched that variance but doubled CVM's error on the
+    /// synthetic test part (README, "Calibrated scenes").
+    #[arg(long)]
+    pub bursts: bool,
     /// Also write the measurements, the fit and the statistics as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -192,6 +197,9 @@ fn command_of(a: &CalibrateArgs) -> String {
     if let Some(d) = a.duration_s {
         c += &format!(" --duration-s {d}");
     }
+    if a.bursts {
+        c += " --bursts";
+    }
     c
 }
 
@@ -249,6 +257,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
         seed: a.seed,
         rounds: a.rounds,
         duration_s: a.duration_s,
+        bursts: a.bursts,
         path: &out,
     };
     let mut c = calibrate(&input.recordings, obstacles.obstacles, &req)?;
