@@ -363,7 +363,7 @@ pub fn calibrate(
         }
     };
     let mut trials = Vec::new();
-    let mut best: Option<(usize, f64, ScenarioSpec, Vec<FitRound>)> = None;
+    let mut best: Option<(usize, f64, ScenarioSpec, Vec<FitRound>, CrowdStats)> = None;
     for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
         let build = build_with(avoidance, 0.0);
         let (spec, stats, rounds) = fit::fit(
@@ -378,13 +378,13 @@ pub fn calibrate(
         });
         // Strictly smaller: a tie keeps the first (the repulsion).
         if best.as_ref().is_none_or(|b| motion < b.1) {
-            best = Some((k, motion, spec, rounds));
+            best = Some((k, motion, spec, rounds, stats));
         }
     }
-    let (chosen, motion, mut spec, mut rounds) = best.expect("two avoidances tried");
+    let (chosen, motion, mut spec, mut rounds, straight) = best.expect("two avoidances tried");
     trials[chosen].chosen = true;
     // The drift, tried at the chosen avoidance's fitted factors, and the closest one refitted.
-    let mut spreads = wander::try_spreads(&spec, &real_stats, req.path)?;
+    let mut spreads = wander::try_spreads(&spec, &real_stats, &straight, req.path)?;
     if let Some(k) = wander::best_spread(&spreads, motion) {
         let start = rounds
             .iter()
@@ -401,7 +401,9 @@ pub fn calibrate(
         )?;
         let refit = avoidance::motion_miss(&real_stats, &stats);
         spreads[k].refit_motion_miss = Some(refit);
-        if refit < motion {
+        let base = wander::band_p50_excess(&real_stats, &straight);
+        let still = wander::eligible(wander::band_p50_excess(&real_stats, &stats), base);
+        if refit < motion && still {
             spreads[k].chosen = true;
             (spec, rounds) = (s, r);
         }

@@ -10,16 +10,40 @@
 //! weighs straightness against the turning per step and the acceleration that a drift also
 //! raises) is refitted (a drifting walker takes longer to cross, so the rate and speed factors
 //! move) and kept if its refitted motion is still closer than without drift.
+//!
+//! A spread is only eligible if it keeps the median turn per step in every nearest-neighbour
+//! band within [`BAND_P50_TOL_DEG`] of the real one, or no further off than the straight
+//! walkers are ([`band_p50_excess`]): the issue's own target, which W1 (dominated by the tails)
+//! does not see. Without this, univ took 24° at an hour and its band medians went from within
+//! 1° everywhere to 2.0–3.1° against the real 0.6–1.3°.
 
 use serde::Serialize;
 
 use super::avoidance::motion_miss;
 use super::fit::{CalibrateError, simulate_stats};
-use crate::data::stats::CrowdStats;
+use crate::data::stats::{CrowdStats, NN_BANDS_M, nn_band_name};
 use crate::scenario::ScenarioSpec;
 
 /// The spreads tried, degrees (the drift's correlation time is the scenario default, 4 s).
 pub const WANDER_DEG: [f64; 4] = [6.0, 12.0, 18.0, 24.0];
+
+/// A band's median turn may differ from the real one by this much, degrees.
+pub const BAND_P50_TOL_DEG: f64 = 1.0;
+/// Slack on the straight walkers' own excess (a seed's noise), degrees.
+const EXCESS_SLACK_DEG: f64 = 0.1;
+
+/// How far past [`BAND_P50_TOL_DEG`] the worst nearest-neighbour band's median turn per step
+/// is from the real one, degrees (0: every band within; a band missing on a side is skipped).
+pub fn band_p50_excess(real: &CrowdStats, got: &CrowdStats) -> f64 {
+    (0..=NN_BANDS_M.len())
+        .filter_map(|k| {
+            let name = nn_band_name(k);
+            let r = real.get(&name)?.summary.p50?;
+            let g = got.get(&name)?.summary.p50?;
+            Some(((g - r).abs() - BAND_P50_TOL_DEG).max(0.0))
+        })
+        .fold(0.0, f64::max)
+}
 
 /// One spread the calibration simulated.
 #[derive(Debug, Clone, Serialize)]
@@ -27,6 +51,10 @@ pub struct WanderTrial {
     pub wander_deg: f64,
     /// Motion miss of one simulation at the fitted factors without drift.
     pub motion_miss: f64,
+    /// [`band_p50_excess`] of that simulation, degrees.
+    pub band_p50_excess_deg: f64,
+    /// Whether its band medians allow it (within the tolerance, or no worse than straight).
+    pub eligible: bool,
     /// Motion miss after refitting the three factors with this drift (only the spread that
     /// was refitted).
     pub refit_motion_miss: Option<f64>,
@@ -39,19 +67,31 @@ pub fn with_wander(mut spec: ScenarioSpec, wander_deg: f64) -> ScenarioSpec {
     spec
 }
 
+/// Whether a drift whose band excess is `excess` may be written, the straight walkers' being
+/// `straight`.
+pub fn eligible(excess: f64, straight: f64) -> bool {
+    excess <= straight.max(0.0) + EXCESS_SLACK_DEG
+}
+
 /// Simulates `spec` with every spread of [`WANDER_DEG`]; returns the trials, none chosen yet.
+/// `straight` is the straight walkers' statistics (the fit's).
 pub fn try_spreads(
     spec: &ScenarioSpec,
     real: &CrowdStats,
+    straight: &CrowdStats,
     path: &std::path::Path,
 ) -> Result<Vec<WanderTrial>, CalibrateError> {
+    let base = band_p50_excess(real, straight);
     WANDER_DEG
         .iter()
         .map(|&w| {
             let stats = simulate_stats(&with_wander(spec.clone(), w), path)?;
+            let excess = band_p50_excess(real, &stats);
             Ok(WanderTrial {
                 wander_deg: w,
                 motion_miss: motion_miss(real, &stats),
+                band_p50_excess_deg: excess,
+                eligible: eligible(excess, base),
                 refit_motion_miss: None,
                 chosen: false,
             })
@@ -59,12 +99,12 @@ pub fn try_spreads(
         .collect()
 }
 
-/// The trial with the smallest motion miss, if it is below `without` (strictly: a tie keeps
-/// the straight walkers).
+/// The eligible trial with the smallest motion miss, if it is below `without` (strictly: a
+/// tie keeps the straight walkers).
 pub fn best_spread(trials: &[WanderTrial], without: f64) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for (k, t) in trials.iter().enumerate() {
-        if t.motion_miss < best.map_or(without, |b| b.1) {
+        if t.eligible && t.motion_miss < best.map_or(without, |b| b.1) {
             best = Some((k, t.motion_miss));
         }
     }
@@ -73,20 +113,34 @@ pub fn best_spread(trials: &[WanderTrial], without: f64) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{WanderTrial, best_spread};
+    use super::{WanderTrial, best_spread, eligible};
 
     #[test]
     fn the_closest_spread_wins_only_if_it_beats_walking_straight() {
         let t = |w: f64, m: f64| WanderTrial {
             wander_deg: w,
             motion_miss: m,
+            band_p50_excess_deg: 0.0,
+            eligible: w < 24.0,
             refit_motion_miss: None,
             chosen: false,
         };
-        let trials = [t(6.0, 2.0), t(12.0, 1.5), t(18.0, 1.7)];
+        let trials = [t(6.0, 2.0), t(12.0, 1.5), t(18.0, 1.7), t(24.0, 1.2)];
+        // 24° would be closest but is not eligible.
         assert_eq!(best_spread(&trials, 3.0), Some(1));
         assert_eq!(best_spread(&trials, 1.5), None);
         assert_eq!(best_spread(&trials, 1.0), None);
         assert_eq!(best_spread(&[], 1.0), None);
+    }
+
+    #[test]
+    fn a_drift_may_not_push_band_medians_past_the_tolerance() {
+        // Straight walkers within 1° everywhere: a drift must stay within (plus the slack).
+        assert!(eligible(0.0, 0.0));
+        assert!(eligible(0.08, 0.0));
+        assert!(!eligible(0.7, 0.0));
+        // Straight walkers already 0.1° past it: the drift may be as far, not farther.
+        assert!(eligible(0.15, 0.1));
+        assert!(!eligible(0.4, 0.1));
     }
 }

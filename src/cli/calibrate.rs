@@ -143,9 +143,11 @@ fn summary(c: &Calibration) -> String {
     s.push_str("\nwandering at the written avoidance (one simulation each at its fitted factors; the closest refitted):\n");
     for w in &c.wander {
         s.push_str(&format!(
-            "  {:.0}°: motion miss {:.3}{}{}\n",
+            "  {:.0}°: motion miss {:.3}, band medians {:.2}° past the 1° tolerance{}{}{}\n",
             w.wander_deg,
             w.motion_miss,
+            w.band_p50_excess_deg,
+            if w.eligible { "" } else { " (not eligible)" },
             w.refit_motion_miss
                 .map(|m| format!(", refitted {m:.3}"))
                 .unwrap_or_default(),
