@@ -28,8 +28,9 @@
 //! **avoidances** ([`avoidance`]: the elliptical repulsion, or a weak one with anticipation),
 //! and the one whose walking motion (turning, acceleration, straightness, spacing) is closer to
 //! the real recording is written; then a smooth **drift** of the walking direction
-//! ([`wander`]) is tried at a few spreads, and the closest, refitted, is kept if its motion is
-//! closer still.
+//! ([`wander`]) is tried at a few spreads: of those that keep the median turn per step in every
+//! neighbour band within 1° of the real one (or no further off than straight walkers), the
+//! closest, refitted, is kept if its motion is closer still.
 //! Nothing is tuned on a train/val/test split: calibration reads the whole recording of the
 //! scene, which is what `bench stats` compares against.
 
@@ -98,8 +99,8 @@ pub struct FitRound {
     /// Mean arrivals per burst of the walking flows (1: plain Poisson arrivals).
     pub burst_size: f64,
     pub got: Targets,
-    /// Sum of |ln(synthetic / real)| over the three figures; the written scenario is the
-    /// round with the smallest.
+    /// Sum of |ln(synthetic / real)| over the fit's figures (three, four with `--bursts`);
+    /// the written scenario is the round with the smallest.
     pub miss: f64,
 }
 

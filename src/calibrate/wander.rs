@@ -49,13 +49,13 @@ pub fn band_p50_excess(real: &CrowdStats, got: &CrowdStats) -> f64 {
 #[derive(Debug, Clone, Serialize)]
 pub struct WanderTrial {
     pub wander_deg: f64,
-    /// Motion miss of one simulation at the fitted factors without drift.
+    /// Motion miss of one simulation with this drift, at the factors fitted without it.
     pub motion_miss: f64,
     /// [`band_p50_excess`] of that simulation, degrees.
     pub band_p50_excess_deg: f64,
     /// Whether its band medians allow it (within the tolerance, or no worse than straight).
     pub eligible: bool,
-    /// Motion miss after refitting the three factors with this drift (only the spread that
+    /// Motion miss after refitting the fit's factors with this drift (only the spread that
     /// was refitted).
     pub refit_motion_miss: Option<f64>,
     pub chosen: bool,

@@ -155,7 +155,7 @@ fn summary(c: &Calibration) -> String {
         ));
     }
     if !c.wander.iter().any(|w| w.chosen) {
-        s.push_str("  none written: walking straight came closest\n");
+        s.push_str("  none written: no eligible spread came closer than walking straight (after its refit)\n");
     }
     s.push_str(&format!(
         "\nfit of the written one (real: {}):\n",

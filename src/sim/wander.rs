@@ -20,6 +20,9 @@
 
 use super::forces::V2;
 
+/// The largest offset of a walker's direction, degrees.
+pub const MAX_ANGLE_DEG: f64 = 60.0;
+
 /// The state of one walker's drift.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Wander {
@@ -67,9 +70,11 @@ impl WanderStep {
         }
     }
 
-    /// The offset of the desired direction, radians.
+    /// The offset of the desired direction, radians, within ±[`MAX_ANGLE_DEG`] (the Gaussian
+    /// tail would turn a walker away from its goal: at 45° it passes 90° 4.6 % of the time).
     pub fn angle(&self, w: Wander) -> f64 {
-        self.sd_rad * self.norm * w.x2
+        let max = MAX_ANGLE_DEG.to_radians();
+        (self.sd_rad * self.norm * w.x2).clamp(-max, max)
     }
 }
 
@@ -114,6 +119,29 @@ mod tests {
                 assert!(m.abs() < 0.6, "dt {dt}: mean {m}");
                 assert!((sd - 10.0).abs() < 0.5, "dt {dt}: sd {sd}");
             }
+        }
+    }
+
+    /// The start is the stationary joint distribution: Cov(x₁, x₂) = 1/(1 + a).
+    #[test]
+    fn the_start_is_stationary_jointly() {
+        let st = WanderStep::new(0.4, 2.0, 10.0);
+        let a = (-0.4f64 / 2.0).exp();
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let n = 40000;
+        let (mut c0, mut c1) = (0.0, 0.0);
+        for _ in 0..n {
+            let w = st.start(z(&mut rng), z(&mut rng));
+            let v = st.advance(w, z(&mut rng));
+            c0 += w.x1 * w.x2;
+            c1 += v.x1 * v.x2;
+        }
+        for c in [c0 / n as f64, c1 / n as f64] {
+            assert!(
+                (c - 1.0 / (1.0 + a)).abs() < 0.02,
+                "cov {c} vs {}",
+                1.0 / (1.0 + a)
+            );
         }
     }
 

@@ -207,17 +207,18 @@ impl Simulation<'_> {
     }
 
     /// A burst begun at `t0`: its size drawn geometric with mean `mean_size` (the event's own
-    /// arrival and `k` more with P(k) = (1 − q)·qᵏ, q = (m − 1)/m; at most 60 more), the extra
-    /// arrivals' times uniform in `[t0, t0 + within_s)`.
+    /// arrival and `k` more with P(k) = (1 − q)·qᵏ, q = (m − 1)/m), the extra arrivals' times
+    /// uniform in `[t0, t0 + within_s)`.
     fn begin_burst(&mut self, fi: usize, t0: f64) {
         let Some(b) = self.sc.flows[fi].bursts.filter(|b| b.mean_size > 1.0) else {
             return;
         };
         let q = (b.mean_size - 1.0) / b.mean_size;
-        let mut k = 0;
-        while k < 60 && self.rng.random::<f64>() < q {
-            k += 1;
-        }
+        // Inverse CDF from one draw: P(K ≥ k) = qᵏ. The cap (10 000) is far in the tail even
+        // at the largest valid mean, so the mean arrival rate is kept (a cap of 60 had lost
+        // 4.4 % of it at a mean of 20).
+        let u = 1.0 - self.rng.random::<f64>();
+        let k = (u.ln() / q.ln()).floor().clamp(0.0, 10_000.0) as usize;
         for _ in 0..k {
             let at = t0 + b.within_s * self.rng.random::<f64>();
             self.flows[fi].burst_arrivals.push(at);
