@@ -9,36 +9,27 @@ use crate::sim::forces::V2;
 
 impl Simulation<'_> {
     /// Advances every walker's drift by one step, in agent order (deterministic), and sets the
-    /// offset its steering reads. A walking group drifts as one: its first member in agent
-    /// order carries the group's state and the others take its angle (each with its own drift,
-    /// companions 6° apart on average drifted about 0.8 m apart in 4 s, more than the
-    /// cohesion term lets them). Standing agents keep 0 (they hold a spot).
+    /// offset its steering reads. Standing agents keep 0 (they hold a spot). Each walker has
+    /// its own drift, companions too: at 6° they drift apart by up to about 0.8 m in 4 s, which
+    /// the cohesion term pulls back (a drift shared by a group moved hotel's calibration to a
+    /// 6° drift and its CVM error to +24 % of the real one; not shipped, see the README).
     pub(super) fn advance_wander(&mut self) {
         let Some(st) = self.wander_step else {
             return;
         };
-        let mut group_angle: std::collections::BTreeMap<u32, f64> = Default::default();
         for a in &mut self.agents {
-            let shared = (a.state.group != 0)
-                .then(|| group_angle.get(&a.state.group).copied())
-                .flatten();
-            let angle = match shared {
-                Some(angle) => angle,
-                None => {
-                    let rng = &mut self.wander_rng;
-                    let mut z = || -> f64 { StandardNormal.sample(rng) };
-                    let w = match a.wander {
-                        Some(w) => st.advance(w, z()),
-                        None => st.start(z(), z()),
-                    };
-                    a.wander = Some(w);
-                    if a.state.group != 0 {
-                        group_angle.insert(a.state.group, st.angle(w));
-                    }
-                    st.angle(w)
-                }
+            let rng = &mut self.wander_rng;
+            let mut z = || -> f64 { StandardNormal.sample(rng) };
+            let w = match a.wander {
+                Some(w) => st.advance(w, z()),
+                None => st.start(z(), z()),
             };
-            a.state.wander_rad = if a.state.field.is_some() { angle } else { 0.0 };
+            a.wander = Some(w);
+            a.state.wander_rad = if a.state.field.is_some() {
+                st.angle(w)
+            } else {
+                0.0
+            };
         }
     }
 
