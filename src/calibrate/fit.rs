@@ -61,6 +61,15 @@ fn miss(real: &Targets, got: &Targets, bursts: bool) -> f64 {
         .sum()
 }
 
+/// What [`fit`] kept: the closest round's scenario, statistics and factors, and every round.
+pub struct Fitted {
+    pub spec: ScenarioSpec,
+    pub stats: CrowdStats,
+    pub rounds: Vec<FitRound>,
+    /// [speed, rate, dwell, burst] of the kept round (a refit starts from them).
+    pub factors: [f64; 4],
+}
+
 /// The crowd statistics of one simulation of `spec` (validated as the file `path` would be).
 pub fn simulate_stats(spec: &ScenarioSpec, path: &Path) -> Result<CrowdStats, CalibrateError> {
     let bytes = serde_json::to_vec(spec).unwrap_or_default();
@@ -77,7 +86,7 @@ pub fn simulate_stats(spec: &ScenarioSpec, path: &Path) -> Result<CrowdStats, Ca
 /// [`burst_update`] (without, it stays at `start`'s). Returns the
 /// scenario of the round that came closest ([`miss`]): a scenario that was simulated and
 /// measured, never an extrapolation (a correction can overshoot in a crowded scene), that
-/// round's crowd statistics, and every round's figures.
+/// round's crowd statistics and factors, and every round's figures.
 pub fn fit(
     build: &dyn Fn([f64; 4]) -> ScenarioSpec,
     real: Targets,
@@ -86,7 +95,7 @@ pub fn fit(
     bursts: bool,
     path: &Path,
     start: [f64; 4],
-) -> Result<(ScenarioSpec, CrowdStats, Vec<FitRound>), CalibrateError> {
+) -> Result<Fitted, CalibrateError> {
     let mut f = start;
     let mut out: Vec<FitRound> = Vec::new();
     let mut best: Option<(f64, [f64; 4], CrowdStats)> = None;
@@ -123,8 +132,13 @@ pub fn fit(
             f[3] = burst_update(f[3], real.people_dispersion, got.people_dispersion);
         }
     }
-    let (_, chosen, stats) = best.expect("at least one round");
-    Ok((build(chosen), stats, out))
+    let (_, factors, stats) = best.expect("at least one round");
+    Ok(Fitted {
+        spec: build(factors),
+        stats,
+        rounds: out,
+        factors,
+    })
 }
 
 /// Largest mean burst size the fit writes.

@@ -364,49 +364,51 @@ pub fn calibrate(
         }
     };
     let mut trials = Vec::new();
-    let mut best: Option<(usize, f64, ScenarioSpec, Vec<FitRound>, CrowdStats)> = None;
+    let mut best: Option<(usize, f64, fit::Fitted)> = None;
     for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
         let build = build_with(avoidance, 0.0);
-        let (spec, stats, rounds) = fit::fit(
+        let fitted = fit::fit(
             &build, real, standing, req.rounds, req.bursts, req.path, [1.0; 4],
         )?;
-        let motion = avoidance::motion_miss(&real_stats, &stats);
+        let motion = avoidance::motion_miss(&real_stats, &fitted.stats);
         trials.push(AvoidanceTrial {
             avoidance,
-            fit_miss: rounds.iter().map(|r| r.miss).fold(f64::INFINITY, f64::min),
+            fit_miss: fitted
+                .rounds
+                .iter()
+                .map(|r| r.miss)
+                .fold(f64::INFINITY, f64::min),
             motion_miss: motion,
             chosen: false,
         });
         // Strictly smaller: a tie keeps the first (the repulsion).
         if best.as_ref().is_none_or(|b| motion < b.1) {
-            best = Some((k, motion, spec, rounds, stats));
+            best = Some((k, motion, fitted));
         }
     }
-    let (chosen, motion, mut spec, mut rounds, straight) = best.expect("two avoidances tried");
+    let (chosen, motion, straight) = best.expect("two avoidances tried");
     trials[chosen].chosen = true;
     // The drift, tried at the chosen avoidance's fitted factors, and the closest one refitted.
-    let mut spreads = wander::try_spreads(&spec, &real_stats, &straight, req.path)?;
+    let base = wander::band_p50_excess(&real_stats, &straight.stats);
+    let mut spreads = wander::try_spreads(&straight.spec, &real_stats, base, req.path)?;
+    let (mut spec, mut rounds) = (straight.spec, straight.rounds);
     if let Some(k) = wander::best_spread(&spreads, motion) {
-        let start = rounds
-            .iter()
-            .fold(None::<&FitRound>, |b, r| match b {
-                Some(b) if b.miss <= r.miss => Some(b),
-                _ => Some(r),
-            })
-            .map_or([1.0; 4], |r| {
-                [r.speed_scale, r.rate_scale, r.dwell_scale, r.burst_size]
-            });
         let build = build_with(Avoidance::ALL[chosen], spreads[k].wander_deg);
-        let (s, stats, r) = fit::fit(
-            &build, real, standing, req.rounds, req.bursts, req.path, start,
+        let refit = fit::fit(
+            &build,
+            real,
+            standing,
+            req.rounds,
+            req.bursts,
+            req.path,
+            straight.factors,
         )?;
-        let refit = avoidance::motion_miss(&real_stats, &stats);
-        spreads[k].refit_motion_miss = Some(refit);
-        let base = wander::band_p50_excess(&real_stats, &straight);
-        let still = wander::eligible(wander::band_p50_excess(&real_stats, &stats), base);
-        if refit < motion && still {
+        let refit_motion = avoidance::motion_miss(&real_stats, &refit.stats);
+        spreads[k].refit_motion_miss = Some(refit_motion);
+        let still = wander::eligible(wander::band_p50_excess(&real_stats, &refit.stats), base);
+        if refit_motion < motion && still {
             spreads[k].chosen = true;
-            (spec, rounds) = (s, r);
+            (spec, rounds) = (refit.spec, refit.rounds);
         }
     }
     Ok(Calibration {

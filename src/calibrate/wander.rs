@@ -74,14 +74,13 @@ pub fn eligible(excess: f64, straight: f64) -> bool {
 }
 
 /// Simulates `spec` with every spread of [`WANDER_DEG`]; returns the trials, none chosen yet.
-/// `straight` is the straight walkers' statistics (the fit's).
+/// `base` is the straight walkers' [`band_p50_excess`] (the fit's).
 pub fn try_spreads(
     spec: &ScenarioSpec,
     real: &CrowdStats,
-    straight: &CrowdStats,
+    base: f64,
     path: &std::path::Path,
 ) -> Result<Vec<WanderTrial>, CalibrateError> {
-    let base = band_p50_excess(real, straight);
     WANDER_DEG
         .iter()
         .map(|&w| {

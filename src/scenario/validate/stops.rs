@@ -109,14 +109,14 @@ pub(super) fn pauses(c: &mut Ctx, at: &str, p: &PauseSpec) -> Option<Pauses> {
 
 /// Validates a flow's `bursts`.
 pub(super) fn bursts(c: &mut Ctx, at: &str, b: &BurstSpec) -> Option<Bursts> {
-    let size_ok = b.mean_size.is_finite() && (1.0..=20.0).contains(&b.mean_size);
-    if !size_ok {
-        c.push(
-            format!("{at}.mean_size"),
-            num(b.mean_size),
-            "mean arrivals per burst, 1 ≤ m ≤ 20",
-        );
-    }
+    let in_range = |m: f64| (1.0..=20.0).contains(&m);
+    let size = c.num(
+        &format!("{at}.mean_size"),
+        Some(b.mean_size),
+        1.0,
+        in_range,
+        "mean arrivals per burst, 1 ≤ m ≤ 20",
+    );
     let within = c.num(
         &format!("{at}.within_s"),
         b.within_s,
@@ -124,8 +124,8 @@ pub(super) fn bursts(c: &mut Ctx, at: &str, b: &BurstSpec) -> Option<Bursts> {
         |x| x > 0.0 && x <= 60.0,
         "a time in seconds, 0 < t ≤ 60",
     );
-    size_ok.then_some(Bursts {
-        mean_size: b.mean_size,
+    (size.is_finite() && in_range(size)).then_some(Bursts {
+        mean_size: size,
         within_s: within,
     })
 }

@@ -247,13 +247,12 @@ impl Simulation<'_> {
                 self.flows[fi].next_arrival_s += gap;
             }
             // A burst's later arrivals, in the order they were drawn (deterministic).
-            if !self.flows[fi].burst_arrivals.is_empty() {
-                let due: Vec<f64> = self.flows[fi].burst_arrivals.clone();
-                self.flows[fi].burst_arrivals.retain(|&at| at > t);
-                for _ in due.iter().filter(|&&at| at <= t) {
-                    let size = self.draw_group_size(fi);
-                    self.flows[fi].pending.push_back(size);
-                }
+            let pending = &mut self.flows[fi].burst_arrivals;
+            let due = pending.iter().filter(|&&at| at <= t).count();
+            pending.retain(|&at| at > t);
+            for _ in 0..due {
+                let size = self.draw_group_size(fi);
+                self.flows[fi].pending.push_back(size);
             }
             // At most three groups a step per flow find their place; the rest wait.
             for _ in 0..3 {
