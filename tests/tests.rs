@@ -27,3 +27,4 @@ mod train;
 mod util;
 mod visits;
 mod wander;
+mod waves;

@@ -38,21 +38,24 @@ pub mod avoidance;
 pub mod fit;
 pub mod flows;
 pub mod regions;
+pub mod search;
 pub mod spec;
 pub mod tracks;
 pub mod visits;
 pub mod wander;
+pub mod waves;
 
 pub use fit::CalibrateError;
 pub use flows::MeasuredFlow;
+pub use search::{CalibrateRequest, calibrate};
 
 use serde::Serialize;
 
 use crate::data::Recording;
-use crate::data::stats::{CrowdStats, crowd_stats, quantile_sorted};
-use crate::geometry::{ObstacleSpec, Point};
+use crate::data::stats::{CrowdStats, quantile_sorted};
+use crate::geometry::Point;
 use crate::scenario::spec::ScenarioSpec;
-use avoidance::{Avoidance, AvoidanceTrial};
+use avoidance::AvoidanceTrial;
 use regions::{cluster, exit_rect, nearest, rect_of};
 use tracks::{Track, companion_groups, tracks_of};
 
@@ -134,6 +137,9 @@ pub struct Calibration {
     /// The drifts tried at the chosen avoidance, the written one marked (none: no drift)
     /// ([`wander`]).
     pub wander: Vec<wander::WanderTrial>,
+    /// The arrival waves tried last, the written one marked (empty: the fitted scene's count
+    /// of people already varied as much as the real one) ([`waves`]).
+    pub waves: Vec<waves::WaveTrial>,
 }
 
 fn round_to(x: f64, step: f64) -> f64 {
@@ -303,121 +309,4 @@ pub fn targets_of(st: &CrowdStats) -> Targets {
         people_per_frame: mean("people_per_frame"),
         people_dispersion: dispersion,
     }
-}
-
-/// What to calibrate and how.
-#[derive(Debug, Clone)]
-pub struct CalibrateRequest<'a> {
-    /// The command line that writes the scenario (quoted in its description).
-    pub command: &'a str,
-    /// The real scene's name (`real` of the scenario).
-    pub scene: &'a str,
-    /// Name of the scenario written.
-    pub name: &'a str,
-    /// Where the recordings came from, for the description.
-    pub source: String,
-    pub seed: u64,
-    /// Fit rounds (0: the raw measurements).
-    pub rounds: usize,
-    /// Simulated duration, s (`None`: the real recording's length): a longer run gives the
-    /// same crowd more windows to train and test on.
-    pub duration_s: Option<f64>,
-    /// Fit bursty arrivals too (the fourth factor; without it every flow arrives one at a time
-    /// and the dispersion does not count in the fit's miss).
-    pub bursts: bool,
-    /// The scenario file's path (named in messages; nothing is written there by this).
-    pub path: &'a std::path::Path,
-}
-
-/// Calibrates a scenario to `recordings` with the scene's `obstacles` (module doc).
-pub fn calibrate(
-    recordings: &[Recording],
-    obstacles: Vec<ObstacleSpec>,
-    req: &CalibrateRequest<'_>,
-) -> Result<Calibration, CalibrateError> {
-    let measured = measure(recordings);
-    if measured.flows.is_empty() {
-        return Err(CalibrateError::NoWalkers(req.source.clone()));
-    }
-    let real_stats = crowd_stats(recordings);
-    let real = targets_of(&real_stats);
-    let describe = |factors: [f64; 4], avoidance: Avoidance, wander: f64| {
-        spec::description(req, &measured, &real, factors, avoidance, wander)
-    };
-    let standing: f64 = measured.visits.iter().map(|v| v.mean_standing).sum();
-    let (m, obs, describe) = (&measured, &obstacles, &describe);
-    let build_with = |avoidance: Avoidance, wander: f64| {
-        move |factors: [f64; 4]| {
-            let mut s = spec::scenario_spec(
-                req.name,
-                describe(factors, avoidance, wander),
-                req.scene,
-                req.seed,
-                m,
-                obs.clone(),
-                (factors, avoidance),
-            );
-            if let Some(d) = req.duration_s {
-                s.simulation.duration_s = Some(d);
-            }
-            wander::with_wander(s, wander)
-        }
-    };
-    let mut trials = Vec::new();
-    let mut best: Option<(usize, f64, fit::Fitted)> = None;
-    for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
-        let build = build_with(avoidance, 0.0);
-        let fitted = fit::fit(
-            &build, real, standing, req.rounds, req.bursts, req.path, [1.0; 4],
-        )?;
-        let motion = avoidance::motion_miss(&real_stats, &fitted.stats);
-        trials.push(AvoidanceTrial {
-            avoidance,
-            fit_miss: fitted
-                .rounds
-                .iter()
-                .map(|r| r.miss)
-                .fold(f64::INFINITY, f64::min),
-            motion_miss: motion,
-            chosen: false,
-        });
-        // Strictly smaller: a tie keeps the first (the repulsion).
-        if best.as_ref().is_none_or(|b| motion < b.1) {
-            best = Some((k, motion, fitted));
-        }
-    }
-    let (chosen, motion, straight) = best.expect("two avoidances tried");
-    trials[chosen].chosen = true;
-    // The drift, tried at the chosen avoidance's fitted factors, and the closest one refitted.
-    let base = wander::band_p50_excess(&real_stats, &straight.stats);
-    let mut spreads = wander::try_spreads(&straight.spec, &real_stats, base, req.path)?;
-    let (mut spec, mut rounds) = (straight.spec, straight.rounds);
-    if let Some(k) = wander::best_spread(&spreads, motion) {
-        let build = build_with(Avoidance::ALL[chosen], spreads[k].wander_deg);
-        let refit = fit::fit(
-            &build,
-            real,
-            standing,
-            req.rounds,
-            req.bursts,
-            req.path,
-            straight.factors,
-        )?;
-        let refit_motion = avoidance::motion_miss(&real_stats, &refit.stats);
-        spreads[k].refit_motion_miss = Some(refit_motion);
-        let still = wander::eligible(wander::band_p50_excess(&real_stats, &refit.stats), base);
-        if refit_motion < motion && still {
-            spreads[k].chosen = true;
-            (spec, rounds) = (refit.spec, refit.rounds);
-        }
-    }
-    Ok(Calibration {
-        spec,
-        measured,
-        real,
-        real_stats,
-        fit: rounds,
-        avoidance: trials,
-        wander: spreads,
-    })
 }

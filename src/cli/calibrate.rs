@@ -124,12 +124,14 @@ fn summary(c: &Calibration) -> String {
             v.mean_standing
         ));
     }
-    let t = |x: &crate::calibrate::Targets| {
-        format!(
-            "walking {:.3} m/s, {:.2} people per frame (variance / mean {:.2}), standing {:.3}",
-            x.walking_p50_m_s, x.people_per_frame, x.people_dispersion, x.standing_share
-        )
-    };
+    s.push_str(&choices(c));
+    s.push_str(&fit_rounds(c));
+    s
+}
+
+/// The avoidances, drifts and arrival waves tried, the written ones marked.
+fn choices(c: &Calibration) -> String {
+    let mut s = String::new();
     s.push_str("\navoidance (each fitted; motion miss: sum of W1/σ over turning, acceleration, straightness and neighbour distance):\n");
     for a in &c.avoidance {
         s.push_str(&format!(
@@ -157,10 +159,41 @@ fn summary(c: &Calibration) -> String {
     if !c.wander.iter().any(|w| w.chosen) {
         s.push_str("  none written: no eligible spread came closer than walking straight (after its refit)\n");
     }
-    s.push_str(&format!(
-        "\nfit of the written one (real: {}):\n",
-        t(&c.real)
-    ));
+    s.push_str("\narrival waves (one simulation each at the fitted factors; score: motion miss + people per frame W1/σ; the closest refitted):\n");
+    if c.waves.is_empty() {
+        s.push_str("  not tried: the fitted crowd's people per frame vary at least as much as the real ones\n");
+    }
+    for w in &c.waves {
+        s.push_str(&format!(
+            "  sd {}: score {:.3}, people per frame variance / mean {:.2}{}{}\n",
+            w.sd,
+            w.score,
+            w.dispersion,
+            w.refit_score
+                .map(|m| format!(", refitted {m:.3}"))
+                .unwrap_or_default(),
+            match (w.chosen, w.refit_score) {
+                (true, Some(r)) if r < w.score => "  (written, refitted)",
+                (true, _) => "  (written at the factors fitted without waves)",
+                _ => "",
+            }
+        ));
+    }
+    if !c.waves.is_empty() && !c.waves.iter().any(|w| w.chosen) {
+        s.push_str("  none written: no spread came closer than steady rates\n");
+    }
+    s
+}
+
+/// The written scenario's fit rounds.
+fn fit_rounds(c: &Calibration) -> String {
+    let t = |x: &crate::calibrate::Targets| {
+        format!(
+            "walking {:.3} m/s, {:.2} people per frame (variance / mean {:.2}), standing {:.3}",
+            x.walking_p50_m_s, x.people_per_frame, x.people_dispersion, x.standing_share
+        )
+    };
+    let mut s = format!("\nfit of the written one (real: {}):\n", t(&c.real));
     for (k, f) in c.fit.iter().enumerate() {
         s.push_str(&format!(
             "  round {}: speed × {:.3}, rate × {:.3}, dwelling × {:.3}, bursts of {:.3} → {} (miss {:.3})\n",
@@ -282,6 +315,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
             "fit": c.fit,
             "avoidance": c.avoidance,
             "wander": c.wander,
+            "waves": c.waves,
             "real": c.real,
             "real_stats": c.real_stats.stats,
         });

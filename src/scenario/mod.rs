@@ -147,6 +147,14 @@ pub struct Bursts {
     pub within_s: f64,
 }
 
+/// Scene-wide waves of arrivals, validated (see `spec::ArrivalWavesSpec`); only present with
+/// `sd > 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArrivalWaves {
+    pub sd: f64,
+    pub tau_s: f64,
+}
+
 /// People standing still around a point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StandingGroup {
@@ -249,6 +257,7 @@ pub struct Scenario {
     pub obstacle_specs: Vec<crate::geometry::ObstacleSpec>,
     pub flows: Vec<Flow>,
     pub standing_groups: Vec<StandingGroup>,
+    pub arrival_waves: Option<ArrivalWaves>,
     pub social_force: SocialForce,
     pub timing: Timing,
     pub split: Split,

@@ -34,6 +34,10 @@ pub struct ScenarioSpec {
     /// Groups of people standing still (talking, waiting).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub standing_groups: Vec<StandingGroupSpec>,
+    /// Scene-wide waves of arrivals: every flow's rate rises and falls together (default: none,
+    /// steady rates).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub arrival_waves: Option<ArrivalWavesSpec>,
     /// Social-force parameters; every missing one takes the Helbing–Molnár default.
     #[serde(default)]
     pub social_force: SocialForceSpec,
@@ -141,6 +145,22 @@ pub struct BurstSpec {
     /// Time over which a burst's arrivals spread, s (default 5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub within_s: Option<f64>,
+}
+
+/// Waves of arrivals shared by every flow (a tram stopping, a lecture ending, traffic lights
+/// changing): all arrival rates are multiplied by exp(sd·x(t) − sd²/2), x a stationary
+/// Ornstein–Uhlenbeck process of unit spread and correlation time `tau_s`, so the mean rates
+/// stay the flows' and the count of people in view varies more, over the whole view at once
+/// (unlike a flow's `bursts`, which bring people along one route together). Every arrival,
+/// bursts' included, runs on the clock t' = ∫ exp(sd·x − sd²/2) dt.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ArrivalWavesSpec {
+    /// Spread of the log arrival rate, 0 ≤ sd ≤ 2 (0: steady rates).
+    pub sd: f64,
+    /// Correlation time of the waves, s, 1 ≤ τ ≤ 600 (default 10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau_s: Option<f64>,
 }
 
 /// Stopping at a spot on the way. A walking group decides, picks and stays as one.

@@ -11,6 +11,7 @@ pub mod forces;
 pub mod route;
 pub mod steer;
 pub mod wander;
+pub mod waves;
 pub mod world;
 
 use serde::Serialize;

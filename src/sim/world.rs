@@ -6,7 +6,9 @@
 //! its floor-field waypoint, pedestrian and obstacle repulsion, speed cap), so agent order cannot
 //! change the result; hand the velocities to rapier, which moves the bodies and resolves contacts
 //! (nobody walks through a bench); then check for blow-ups, remove arrivals and stuck agents, and
-//! spawn new arrivals. Same scenario and seed ⇒ the same bits (one thread, seeded ChaCha8).
+//! spawn new arrivals (due on the arrival clock: the time, or with arrival waves the time-changed
+//! clock of [`crate::sim::waves`]). Same scenario and seed ⇒ the same bits (one thread, seeded
+//! ChaCha8).
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -17,11 +19,13 @@ use super::dwell::{Action, Behaviour};
 use super::forces::{V2, norm, sub};
 use super::steer::{AgentState, Env, Grid, OUT_OF_BOUNDS_M, desired_velocities};
 use super::wander::{Wander, WanderStep};
+use super::waves::WaveClock;
 use super::{RunStats, SimError};
 use crate::data::Row;
 use crate::scenario::{Flow, Region, Scenario};
 
 mod drift;
+mod record;
 mod spawn;
 
 /// One pedestrian in the world.
@@ -89,6 +93,10 @@ pub struct Simulation<'a> {
     /// without wandering draws nothing from it and simulates as before.
     wander_rng: ChaCha8Rng,
     wander_step: Option<WanderStep>,
+    /// The arrival waves' own stream and clock (`None`: steady rates, and arrivals run on the
+    /// simulation time itself, bit for bit as before).
+    waves_rng: ChaCha8Rng,
+    waves: Option<WaveClock>,
     next_id: i64,
     next_group: u32,
     step: u64,
@@ -177,6 +185,8 @@ impl<'a> Simulation<'a> {
                     sc.social_force.wander_deg,
                 )
             }),
+            waves_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x7761_7665_7300),
+            waves: None,
             next_id: 1,
             next_group: 1,
             step: 0,
@@ -186,6 +196,10 @@ impl<'a> Simulation<'a> {
             stats: RunStats::default(),
             rows: Vec::new(),
         };
+        if let Some(w) = sc.arrival_waves {
+            let z0 = StandardNormal.sample(&mut sim.waves_rng);
+            sim.waves = Some(WaveClock::new(sc.timing.dt_s, w.tau_s, w.sd, z0));
+        }
         for (f, st) in sc.flows.iter().zip(&sim.flows) {
             // A flow is unreachable when no point of its origin leads to its destination. The
             // centre alone is not enough: a calibrated origin can straddle a wall (walkers
@@ -249,31 +263,6 @@ impl<'a> Simulation<'a> {
 
     fn time_s(&self) -> f64 {
         self.step as f64 * self.sc.timing.dt_s
-    }
-
-    /// Records the current positions as frame `sample · 10`.
-    ///
-    /// Walking agents' positions get the scenario's annotation noise, drawn from a stream of
-    /// their own so the simulated motion is the same with or without it.
-    fn record(&mut self, sample: i64) {
-        let sigma = self.sc.timing.position_noise_m;
-        for a in &self.agents {
-            let round = |x: f64| (x * 1e4).round() / 1e4;
-            let mut p = a.state.pos;
-            if sigma > 0.0 && a.state.field.is_some() {
-                let z: [f64; 2] = [
-                    StandardNormal.sample(&mut self.noise_rng),
-                    StandardNormal.sample(&mut self.noise_rng),
-                ];
-                p = [p[0] + sigma * z[0], p[1] + sigma * z[1]];
-            }
-            self.rows.push(Row {
-                frame: sample * 10,
-                ped: a.state.id,
-                x: round(p[0]),
-                y: round(p[1]),
-            });
-        }
     }
 
     /// Agents currently in the scene.
@@ -374,41 +363,16 @@ impl<'a> Simulation<'a> {
                 self.stats.finished += 1;
             }
         }
+        if let Some(w) = &mut self.waves {
+            w.advance(StandardNormal.sample(&mut self.waves_rng));
+        }
         self.arrivals();
         Ok(())
     }
 
-    /// Runs the whole scenario: warm-up, then the recorded duration, sampling every
-    /// `record_step_s`. `progress(step, total)` is called now and then.
-    pub fn run(
-        mut self,
-        progress: &mut dyn FnMut(u64, u64),
-    ) -> Result<(Vec<Row>, RunStats), SimError> {
-        let tm = self.sc.timing;
-        let warm = (tm.warmup_s / tm.dt_s).round() as u64;
-        let spr = tm.steps_per_record as u64;
-        let samples = ((tm.duration_s / tm.record_step_s) + 1e-9).floor() as u64;
-        let total = warm + samples * spr;
-        self.arrivals();
-        for s in 0..=total {
-            if s >= warm && (s - warm).is_multiple_of(spr) && (s - warm) / spr < samples {
-                self.record(((s - warm) / spr) as i64);
-            }
-            if s < total {
-                self.step()?;
-            }
-            if s % 50 == 0 {
-                progress(s, total);
-            }
-        }
-        progress(total, total);
-        self.stats.active_at_end = self.agents.len() as u64;
-        self.stats.waiting_at_end = self
-            .flows
-            .iter()
-            .map(|f| f.pending.iter().map(|&n| n as u64).sum::<u64>())
-            .sum();
-        self.stats.steps = total;
-        Ok((self.rows, self.stats))
+    /// The clock the arrivals run on: the simulation time, or with arrival waves their
+    /// time-changed clock ([`crate::sim::waves`]).
+    fn arrival_clock_s(&self) -> f64 {
+        self.waves.map_or_else(|| self.time_s(), |w| w.clock_s())
     }
 }

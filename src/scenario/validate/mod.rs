@@ -1,6 +1,6 @@
 //! `ScenarioSpec` → `Scenario`, collecting every problem, split by concern: [`ctx`] (the
 //! problem collector, region checks), [`people`] (flows, standing groups), [`stops`] (a flow's
-//! dwell and pauses), [`params`] (forces, timing, split, protocol).
+//! dwell, pauses and bursts; the scene's arrival waves), [`params`] (forces, timing, split, protocol).
 
 mod ctx;
 mod params;
@@ -90,6 +90,10 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
     };
     let flows = people::flows(&mut c, s, &geometry);
     let standing_groups = people::standing_groups(&mut c, s, &geometry);
+    let arrival_waves = s
+        .arrival_waves
+        .as_ref()
+        .and_then(|w| stops::arrival_waves(&mut c, "arrival_waves", w));
     let social_force = params::social_force(&mut c, s);
     let timing = params::timing(&mut c, s);
     let split = params::split(&mut c, s);
@@ -108,6 +112,7 @@ pub fn validate(s: &ScenarioSpec) -> Result<Scenario, Vec<Problem>> {
         obstacle_specs: s.obstacles.clone(),
         flows,
         standing_groups,
+        arrival_waves,
         social_force,
         timing,
         split,

@@ -4,8 +4,8 @@
 use super::ctx::{Ctx, region};
 use crate::error::num;
 use crate::geometry::Obstacle;
-use crate::scenario::spec::{BurstSpec, DwellSpec, PauseSpec, RegionSpec};
-use crate::scenario::{Bursts, Dwell, Pauses, Rect};
+use crate::scenario::spec::{ArrivalWavesSpec, BurstSpec, DwellSpec, PauseSpec, RegionSpec};
+use crate::scenario::{ArrivalWaves, Bursts, Dwell, Pauses, Rect};
 
 /// `[min, max]` durations in seconds with 0 < min ≤ max ≤ 3600.
 fn durations(c: &mut Ctx, at: &str, d: [f64; 2]) -> bool {
@@ -128,4 +128,25 @@ pub(super) fn bursts(c: &mut Ctx, at: &str, b: &BurstSpec) -> Option<Bursts> {
         mean_size: size,
         within_s: within,
     })
+}
+
+/// Validates the scene's `arrival_waves`; `None` for a spread of 0 (steady rates, the same run
+/// as without the key).
+pub(super) fn arrival_waves(c: &mut Ctx, at: &str, w: &ArrivalWavesSpec) -> Option<ArrivalWaves> {
+    let in_range = |x: f64| (0.0..=2.0).contains(&x);
+    let sd = c.num(
+        &format!("{at}.sd"),
+        Some(w.sd),
+        0.0,
+        in_range,
+        "the spread of the log arrival rate, 0 ≤ sd ≤ 2",
+    );
+    let tau = c.num(
+        &format!("{at}.tau_s"),
+        w.tau_s,
+        10.0,
+        |x| (1.0..=600.0).contains(&x),
+        "a correlation time in seconds, 1 ≤ τ ≤ 600",
+    );
+    (sd.is_finite() && in_range(sd) && sd > 0.0).then_some(ArrivalWaves { sd, tau_s: tau })
 }

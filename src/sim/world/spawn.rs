@@ -235,8 +235,10 @@ impl Simulation<'_> {
         }
     }
 
+    /// Moves the flows' arrivals that are due into their queues and places what fits. Due is
+    /// measured on [`Simulation::arrival_clock_s`] (with arrival waves, a time-changed clock).
     pub(super) fn arrivals(&mut self) {
-        let t = self.time_s();
+        let t = self.arrival_clock_s();
         for fi in 0..self.flows.len() {
             while self.flows[fi].next_arrival_s <= t {
                 let t0 = self.flows[fi].next_arrival_s;

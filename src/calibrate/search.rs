@@ -1,0 +1,249 @@
+//! The search a calibration runs over a measured scene (see the module doc of [`super`]):
+//! the fit with each avoidance, then a drift of the walking direction, then arrival waves, each
+//! step starting from the scenario the one before kept.
+
+use super::avoidance::{self, Avoidance, AvoidanceTrial};
+use super::fit::{self, CalibrateError, Fitted};
+use super::{Calibration, FitRound, Measured, Targets, measure, spec, targets_of, wander, waves};
+use crate::data::Recording;
+use crate::data::stats::{CrowdStats, crowd_stats};
+use crate::geometry::ObstacleSpec;
+use crate::scenario::spec::ScenarioSpec;
+
+/// What to calibrate and how.
+#[derive(Debug, Clone)]
+pub struct CalibrateRequest<'a> {
+    /// The command line that writes the scenario (quoted in its description).
+    pub command: &'a str,
+    /// The real scene's name (`real` of the scenario).
+    pub scene: &'a str,
+    /// Name of the scenario written.
+    pub name: &'a str,
+    /// Where the recordings came from, for the description.
+    pub source: String,
+    pub seed: u64,
+    /// Fit rounds (0: the raw measurements).
+    pub rounds: usize,
+    /// Simulated duration, s (`None`: the real recording's length): a longer run gives the
+    /// same crowd more windows to train and test on.
+    pub duration_s: Option<f64>,
+    /// Fit bursty arrivals too (the fourth factor; without it every flow arrives one at a time
+    /// and the dispersion does not count in the fit's miss).
+    pub bursts: bool,
+    /// The scenario file's path (named in messages; nothing is written there by this).
+    pub path: &'a std::path::Path,
+}
+
+/// The measured scene a calibration builds its scenarios from.
+struct Scene<'a> {
+    req: &'a CalibrateRequest<'a>,
+    measured: &'a Measured,
+    obstacles: &'a [ObstacleSpec],
+    real: Targets,
+    real_stats: &'a CrowdStats,
+    /// People standing on average in the visits (they do not depend on the rate factor).
+    standing: f64,
+}
+
+/// The behaviours a scenario is built with besides the fit's factors.
+#[derive(Debug, Clone, Copy)]
+struct Behaviours {
+    avoidance: Avoidance,
+    wander_deg: f64,
+    waves_sd: f64,
+}
+
+/// The scenario a step keeps, and what the next one starts from.
+struct Kept {
+    spec: ScenarioSpec,
+    stats: CrowdStats,
+    rounds: Vec<FitRound>,
+    factors: [f64; 4],
+    behaviours: Behaviours,
+}
+
+impl Scene<'_> {
+    fn build(&self, b: Behaviours, factors: [f64; 4]) -> ScenarioSpec {
+        let description = spec::description(
+            self.req,
+            self.measured,
+            &self.real,
+            factors,
+            b.avoidance,
+            (b.wander_deg, b.waves_sd),
+        );
+        let mut s = spec::scenario_spec(
+            self.req.name,
+            description,
+            self.req.scene,
+            self.req.seed,
+            self.measured,
+            self.obstacles.to_vec(),
+            (factors, b.avoidance),
+        );
+        if let Some(d) = self.req.duration_s {
+            s.simulation.duration_s = Some(d);
+        }
+        waves::with_waves(wander::with_wander(s, b.wander_deg), b.waves_sd)
+    }
+
+    /// The fit ([`fit::fit`]) of the scenario with behaviours `b`, from the factors `start`.
+    fn fit(&self, b: Behaviours, start: [f64; 4]) -> Result<Fitted, CalibrateError> {
+        let build = |factors: [f64; 4]| self.build(b, factors);
+        let r = self.req;
+        fit::fit(
+            &build,
+            self.real,
+            self.standing,
+            r.rounds,
+            r.bursts,
+            r.path,
+            start,
+        )
+    }
+}
+
+fn kept(f: Fitted, behaviours: Behaviours) -> Kept {
+    Kept {
+        spec: f.spec,
+        stats: f.stats,
+        rounds: f.rounds,
+        factors: f.factors,
+        behaviours,
+    }
+}
+
+/// Fits the scene with each avoidance; keeps the one whose walking motion is closer to the real
+/// recording (a tie keeps the first, the repulsion). Returns it with its motion miss.
+fn fit_avoidances(scene: &Scene) -> Result<(Kept, f64, Vec<AvoidanceTrial>), CalibrateError> {
+    let mut trials = Vec::new();
+    let mut best: Option<(usize, f64, Kept)> = None;
+    for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
+        let b = Behaviours {
+            avoidance,
+            wander_deg: 0.0,
+            waves_sd: 0.0,
+        };
+        let fitted = scene.fit(b, [1.0; 4])?;
+        let motion = avoidance::motion_miss(scene.real_stats, &fitted.stats);
+        trials.push(AvoidanceTrial {
+            avoidance,
+            fit_miss: fitted
+                .rounds
+                .iter()
+                .map(|r| r.miss)
+                .fold(f64::INFINITY, f64::min),
+            motion_miss: motion,
+            chosen: false,
+        });
+        if best.as_ref().is_none_or(|b| motion < b.1) {
+            best = Some((k, motion, kept(fitted, b)));
+        }
+    }
+    let (chosen, motion, straight) = best.expect("two avoidances tried");
+    trials[chosen].chosen = true;
+    Ok((straight, motion, trials))
+}
+
+/// The drift ([`wander`]), tried at the straight walkers' fitted factors; the closest eligible
+/// spread is refitted and kept if its motion is still closer and still eligible.
+fn add_drift(
+    scene: &Scene,
+    straight: Kept,
+    motion: f64,
+) -> Result<(Kept, Vec<wander::WanderTrial>), CalibrateError> {
+    let real = scene.real_stats;
+    let base = wander::band_p50_excess(real, &straight.stats);
+    let mut spreads = wander::try_spreads(&straight.spec, real, base, scene.req.path)?;
+    let Some(k) = wander::best_spread(&spreads, motion) else {
+        return Ok((straight, spreads));
+    };
+    let b = Behaviours {
+        wander_deg: spreads[k].wander_deg,
+        ..straight.behaviours
+    };
+    let refit = scene.fit(b, straight.factors)?;
+    let refit_motion = avoidance::motion_miss(real, &refit.stats);
+    spreads[k].refit_motion_miss = Some(refit_motion);
+    let still = wander::eligible(wander::band_p50_excess(real, &refit.stats), base);
+    if refit_motion < motion && still {
+        spreads[k].chosen = true;
+        return Ok((kept(refit, b), spreads));
+    }
+    Ok((straight, spreads))
+}
+
+/// Arrival waves ([`waves`]), tried if the kept crowd's count of people varies less than the
+/// real one; the closest spread, if closer than steady rates, is written refitted or at the
+/// kept factors, whichever scores lower.
+fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, Vec<waves::WaveTrial>), CalibrateError> {
+    let real = scene.real_stats;
+    if targets_of(&steady.stats).people_dispersion >= scene.real.people_dispersion {
+        return Ok((steady, Vec::new()));
+    }
+    let without = waves::score(real, &steady.stats);
+    let (mut trials, mut stats) = waves::try_waves(&steady.spec, real, scene.req.path)?;
+    let Some(k) = waves::best_waves(&trials, without) else {
+        return Ok((steady, trials));
+    };
+    let b = Behaviours {
+        waves_sd: trials[k].sd,
+        ..steady.behaviours
+    };
+    let refit = scene.fit(b, steady.factors)?;
+    let refit_score = waves::score(real, &refit.stats);
+    trials[k].refit_score = Some(refit_score);
+    trials[k].chosen = true;
+    // The refit's first round simulates the trial's scenario itself (the same factors), so the
+    // trial is written when its refit does not come closer: a single run's count varies by
+    // chance, and the fit picks its round by the mean figures only.
+    if refit_score < trials[k].score {
+        return Ok((kept(refit, b), trials));
+    }
+    let first = refit.rounds[..1].to_vec();
+    Ok((
+        Kept {
+            spec: scene.build(b, steady.factors),
+            stats: stats.swap_remove(k),
+            rounds: first,
+            factors: steady.factors,
+            behaviours: b,
+        },
+        trials,
+    ))
+}
+
+/// Calibrates a scenario to `recordings` with the scene's `obstacles` (module doc).
+pub fn calibrate(
+    recordings: &[Recording],
+    obstacles: Vec<ObstacleSpec>,
+    req: &CalibrateRequest<'_>,
+) -> Result<Calibration, CalibrateError> {
+    let measured = measure(recordings);
+    if measured.flows.is_empty() {
+        return Err(CalibrateError::NoWalkers(req.source.clone()));
+    }
+    let real_stats = crowd_stats(recordings);
+    let scene = Scene {
+        req,
+        measured: &measured,
+        obstacles: &obstacles,
+        real: targets_of(&real_stats),
+        real_stats: &real_stats,
+        standing: measured.visits.iter().map(|v| v.mean_standing).sum(),
+    };
+    let (straight, motion, avoidance) = fit_avoidances(&scene)?;
+    let (drifted, wander) = add_drift(&scene, straight, motion)?;
+    let (written, waves) = add_waves(&scene, drifted)?;
+    let real = scene.real;
+    Ok(Calibration {
+        spec: written.spec,
+        measured,
+        real,
+        real_stats,
+        fit: written.rounds,
+        avoidance,
+        wander,
+        waves,
+    })
+}

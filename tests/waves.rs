@@ -1,0 +1,115 @@
+//! Arrival waves (`arrival_waves`): every flow's rate rises and falls together, the mean rate is
+//! kept, the count of people in view varies more, and a spread of 0 simulates exactly as
+//! without the key.
+
+use std::path::Path;
+
+use crowdbench::calibrate::targets_of;
+use crowdbench::data::stats::crowd_stats;
+use crowdbench::scenario::parse_scenario;
+use crowdbench::sim::{SimOutput, simulate};
+
+/// Two flows crossing an open 30 m × 30 m square, west → east and south → north, 10 a minute
+/// each for 40 minutes.
+fn square(waves: &str) -> String {
+    format!(
+        r#"{{"name": "square", "seed": 5,
+        "bounds": {{"min": [0, 0], "max": [30, 30]}},
+        "flows": [
+          {{"origin": {{"rect": [0.5, 5, 1.5, 25]}}, "destination": {{"rect": [29, 0, 30, 30]}},
+            "rate_per_min": 10, "speed": {{"mean_m_s": 1.3, "std_m_s": 0.1}}}},
+          {{"origin": {{"rect": [5, 0.5, 25, 1.5]}}, "destination": {{"rect": [0, 29, 30, 30]}},
+            "rate_per_min": 10, "speed": {{"mean_m_s": 1.3, "std_m_s": 0.1}}}}]{waves},
+        "simulation": {{"duration_s": 2400, "stuck_after_s": 10}}}}"#
+    )
+}
+
+fn run(waves: &str) -> SimOutput {
+    let sc = parse_scenario(Path::new("square.json"), square(waves).as_bytes())
+        .unwrap_or_else(|e| panic!("{e}"));
+    simulate(&sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Pearson correlation of the two flows' arrival counts per minute.
+fn arrivals_correlation(o: &SimOutput) -> f64 {
+    let mut first = std::collections::BTreeMap::<i64, (f64, f64)>::new();
+    for r in &o.recording.rows {
+        first.entry(r.ped).or_insert((r.frame as f64, r.x));
+    }
+    // West → east walkers appear at x < 2; south → north ones at x ≥ 5.
+    let minutes = 40;
+    let (mut a, mut b) = (vec![0.0; minutes], vec![0.0; minutes]);
+    for (frame, x) in first.into_values() {
+        let m = ((frame / 10.0) * 0.4 / 60.0) as usize;
+        if m < minutes {
+            if x < 2.0 { a[m] += 1.0 } else { b[m] += 1.0 }
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (ma, mb) = (mean(&a), mean(&b));
+    let cov: f64 = a.iter().zip(&b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+    let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+    cov / (va * vb).sqrt()
+}
+
+#[test]
+fn waves_keep_the_rate_and_move_every_flow_together() {
+    let steady = run("");
+    let waves = run(r#", "arrival_waves": {"sd": 1.0, "tau_s": 60}"#);
+    let t = |o: &SimOutput| targets_of(&crowd_stats(std::slice::from_ref(&o.recording)));
+    let (a, b) = (t(&steady), t(&waves));
+    let (ra, rb) = (arrivals_correlation(&steady), arrivals_correlation(&waves));
+    println!(
+        "spawned {} vs {}; people per frame {:.2} vs {:.2}; dispersion {:.2} vs {:.2}; \
+         flows' arrivals per minute correlated {ra:.2} vs {rb:.2}",
+        steady.stats.spawned,
+        waves.stats.spawned,
+        a.people_per_frame,
+        b.people_per_frame,
+        a.people_dispersion,
+        b.people_dispersion,
+    );
+    // 800 arrivals expected in 40 minutes either way; the waves' clock wanders by about
+    // sd·√(2τ/T) ≈ 22 % over 40 one-minute correlation times.
+    for o in [&steady, &waves] {
+        assert!((560..=1040).contains(&o.stats.spawned), "{:?}", o.stats);
+        assert_eq!(o.stats.stuck, 0, "{:?}", o.stats);
+    }
+    assert!((0.7..1.6).contains(&a.people_dispersion), "{a:?}");
+    assert!(
+        b.people_dispersion > 2.0 * a.people_dispersion,
+        "{a:?} {b:?}"
+    );
+    // Independent Poisson flows are uncorrelated; waves rise and fall in both at once.
+    assert!(ra.abs() < 0.4, "{ra}");
+    assert!(rb > 0.5, "{rb}");
+}
+
+#[test]
+fn no_spread_is_steady_rates_and_waves_are_deterministic() {
+    let absent = run("");
+    let zero = run(r#", "arrival_waves": {"sd": 0}"#);
+    assert_eq!(absent.recording.rows, zero.recording.rows);
+    let w = r#", "arrival_waves": {"sd": 0.6}"#;
+    let b = run(w);
+    assert_eq!(b.recording.rows, run(w).recording.rows);
+    assert_ne!(b.recording.rows, absent.recording.rows);
+}
+
+#[test]
+fn bad_waves_name_their_fields() {
+    let text = square(r#", "arrival_waves": {"sd": 2.5, "tau_s": 0.5}"#);
+    let err = parse_scenario(Path::new("square.json"), text.as_bytes())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("arrival_waves.sd") && err.contains("2.5"),
+        "{err}"
+    );
+    assert!(err.contains("0 ≤ sd ≤ 2"), "{err}");
+    assert!(
+        err.contains("arrival_waves.tau_s") && err.contains("1 ≤ τ ≤ 600"),
+        "{err}"
+    );
+}
