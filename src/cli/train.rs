@@ -47,6 +47,10 @@ pub struct TrainArgs {
     /// predicted steps are fed the model's own mean prediction (0: teacher forcing).
     #[arg(long)]
     pub feed_predicted: Option<f64>,
+    /// Anneal the feeding: the share fed the model's own prediction grows linearly from 0 in
+    /// the first epoch to --feed-predicted at this epoch (0-based; 0: from the first epoch).
+    #[arg(long)]
+    pub feed_anneal_epochs: Option<usize>,
     /// Override the preset's data-parallel shards per batch: each batch's gradient computed in
     /// this many parts side by side (on up to this many threads) and averaged. The weights
     /// depend on the shard count, not on the machine.
@@ -85,6 +89,9 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
             .into());
         }
         cfg.feed_predicted = p;
+    }
+    if let Some(k) = a.feed_anneal_epochs {
+        cfg.feed_anneal_epochs = k;
     }
     if let Some(k) = a.shards {
         cfg.shards = at_least_one("--shards", k, "1 shard")?;

@@ -70,6 +70,13 @@ pub struct TrainConfig {
     /// forcing (the usual S-RNN practice; runs written before this field existed).
     #[serde(default)]
     pub feed_predicted: f64,
+    /// Annealed feeding: the share fed the model's own prediction grows linearly from 0 in the
+    /// first epoch to `feed_predicted` at this epoch (0-based) and stays there
+    /// ([`TrainConfig::feed_probability`]), so a small split learns from the truth first.
+    /// 0: `feed_predicted` from the first epoch (runs written before this field existed; not
+    /// written when 0, so their config JSON and `config_sha256` are unchanged).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub feed_anneal_epochs: usize,
     /// Data-parallel shards per batch: each batch's windows are split into this many parts
     /// whose gradients are computed on separate model replicas (side by side when threads
     /// allow) and averaged, weighted by agents (`train::shards`). The same step as one pass, up
@@ -82,6 +89,10 @@ pub struct TrainConfig {
     pub seed: u64,
 }
 
+fn is_zero(k: &usize) -> bool {
+    *k == 0
+}
+
 fn one_shard() -> usize {
     1
 }
@@ -91,6 +102,16 @@ fn is_one_shard(k: &usize) -> bool {
 }
 
 impl TrainConfig {
+    /// The share of training windows fed the model's own prediction in `epoch` (0-based):
+    /// `feed_predicted`, or with `feed_anneal_epochs` K its share `epoch / K` up to K.
+    pub fn feed_probability(&self, epoch: usize) -> f64 {
+        let p = self.feed_predicted.clamp(0.0, 1.0);
+        match self.feed_anneal_epochs {
+            0 => p,
+            k => p * (epoch.min(k) as f64 / k as f64),
+        }
+    }
+
     /// The preset's settings for a learned model.
     pub fn preset(preset: Preset, model: ModelName) -> Result<TrainConfig, ModelError> {
         let (aggregator, obstacles) = model.graph().ok_or(ModelError::NotLearned(model.name()))?;
@@ -121,6 +142,7 @@ impl TrainConfig {
             val_windows: None,
             rotate: true,
             feed_predicted: 0.0,
+            feed_anneal_epochs: 0,
             shards: 1,
             seed: 42,
         };
@@ -175,5 +197,29 @@ mod tests {
         let two = serde_json::to_value(&cfg).unwrap();
         assert_eq!(two["shards"], 2);
         assert_eq!(serde_json::from_value::<TrainConfig>(two).unwrap(), cfg);
+    }
+
+    #[test]
+    fn annealed_feeding_grows_to_the_set_share_and_is_not_written_when_off() {
+        let mut cfg = TrainConfig::preset(Preset::Default, ModelName::Hho).unwrap();
+        assert!(
+            !serde_json::to_string(&cfg)
+                .unwrap()
+                .contains("feed_anneal_epochs")
+        );
+        assert_eq!(
+            (0..4).map(|e| cfg.feed_probability(e)).collect::<Vec<_>>(),
+            [1.0; 4]
+        );
+        cfg.feed_anneal_epochs = 2;
+        assert_eq!(
+            (0..4).map(|e| cfg.feed_probability(e)).collect::<Vec<_>>(),
+            [0.0, 0.5, 1.0, 1.0]
+        );
+        cfg.feed_predicted = 0.5;
+        assert_eq!(cfg.feed_probability(1), 0.25);
+        let v = serde_json::to_value(&cfg).unwrap();
+        assert_eq!(v["feed_anneal_epochs"], 2);
+        assert_eq!(serde_json::from_value::<TrainConfig>(v).unwrap(), cfg);
     }
 }

@@ -251,10 +251,9 @@ pub fn train(
             })
             .collect();
         // Drawn after the angles, and only when used, so teacher-forced runs keep their draws.
-        let free: Vec<bool> = if cfg.feed_predicted > 0.0 {
-            (0..train_w.len())
-                .map(|_| rng.random_bool(cfg.feed_predicted.clamp(0.0, 1.0)))
-                .collect()
+        let feed = cfg.feed_probability(epoch);
+        let free: Vec<bool> = if feed > 0.0 {
+            (0..train_w.len()).map(|_| rng.random_bool(feed)).collect()
         } else {
             vec![false; train_w.len()]
         };
