@@ -30,7 +30,8 @@ fn run(waves: &str) -> SimOutput {
     simulate(&sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Pearson correlation of the two flows' arrival counts per minute.
+/// Pearson correlation of the two flows' arrival counts per minute, minutes 1–39 (minute 0
+/// also holds everyone in view when the recording starts).
 fn arrivals_correlation(o: &SimOutput) -> f64 {
     let mut first = std::collections::BTreeMap::<i64, (f64, f64)>::new();
     for r in &o.recording.rows {
@@ -38,10 +39,11 @@ fn arrivals_correlation(o: &SimOutput) -> f64 {
     }
     // West → east walkers appear at x < 2; south → north ones at x ≥ 5.
     let minutes = 40;
-    let (mut a, mut b) = (vec![0.0; minutes], vec![0.0; minutes]);
+    let (mut a, mut b) = (vec![0.0; minutes - 1], vec![0.0; minutes - 1]);
     for (frame, x) in first.into_values() {
         let m = ((frame / 10.0) * 0.4 / 60.0) as usize;
-        if m < minutes {
+        if (1..minutes).contains(&m) {
+            let m = m - 1;
             if x < 2.0 { a[m] += 1.0 } else { b[m] += 1.0 }
         }
     }
@@ -70,10 +72,20 @@ fn waves_keep_the_rate_and_move_every_flow_together() {
         a.people_dispersion,
         b.people_dispersion,
     );
-    // 800 arrivals expected in 40 minutes either way; the waves' clock wanders by about
-    // sd·√(2τ/T) ≈ 22 % over 40 one-minute correlation times.
+    // 800 arrivals expected in 40 minutes either way: steady Poisson ±28 (the band is ±3.5σ);
+    // with waves the clock's relative spread is about √(2τ·Σₖ sd^{2k}/(k·k!)/T) ≈ 26 % at
+    // sd 1, τ 60 s, T 2400 s, so the band is ±2σ (this seed: 653).
+    assert!(
+        (700..=900).contains(&steady.stats.spawned),
+        "{:?}",
+        steady.stats
+    );
+    assert!(
+        (384..=1216).contains(&waves.stats.spawned),
+        "{:?}",
+        waves.stats
+    );
     for o in [&steady, &waves] {
-        assert!((560..=1040).contains(&o.stats.spawned), "{:?}", o.stats);
         assert_eq!(o.stats.stuck, 0, "{:?}", o.stats);
     }
     assert!((0.7..1.6).contains(&a.people_dispersion), "{a:?}");
@@ -86,6 +98,9 @@ fn waves_keep_the_rate_and_move_every_flow_together() {
     assert!(rb > 0.5, "{rb}");
 }
 
+/// sd 0 is validated to no waves at all (the simulator then runs on its own time, bit for bit as
+/// before waves existed: checked on the shipped scenes without waves, whose simulations and CI
+/// gates did not move); waves give the same rows on every run.
 #[test]
 fn no_spread_is_steady_rates_and_waves_are_deterministic() {
     let absent = run("");

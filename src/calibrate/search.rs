@@ -175,7 +175,8 @@ fn add_drift(
 
 /// Arrival waves ([`waves`]), tried if the kept crowd's count of people varies less than the
 /// real one; the closest spread, if closer than steady rates, is written refitted or at the
-/// kept factors, whichever scores lower.
+/// kept factors, whichever scores lower. The drift's band rule is not checked again: the
+/// waves' score holds the band medians' W1 (the motion miss), and the drift stays as chosen.
 fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, Vec<waves::WaveTrial>), CalibrateError> {
     let real = scene.real_stats;
     if targets_of(&steady.stats).people_dispersion >= scene.real.people_dispersion {

@@ -3,7 +3,7 @@
 //!
 //! Poisson arrivals leave the count of people in view too steady where the real one comes in
 //! waves: variance / mean of the people per frame, real hotel 4.06 and eth 4.81 against
-//! 1.2–1.6 synthetic (people per frame W1/σ 0.31–0.36). So when the fitted scene's dispersion
+//! 1.2–1.8 synthetic (people per frame W1/σ 0.31–0.36). So when the fitted scene's dispersion
 //! is below the real one, its scenario is simulated once with each spread of [`WAVE_SD`] at
 //! [`WAVE_TAU_S`], and the spread with the smallest [`score`] (the walking motion's miss plus
 //! the people per frame's W1/σ: waves crowd the view at times, and the motion has to stay as

@@ -48,7 +48,8 @@ pub struct TrainArgs {
     #[arg(long)]
     pub feed_predicted: Option<f64>,
     /// Anneal the feeding: the share fed the model's own prediction grows linearly from 0 in
-    /// the first epoch to --feed-predicted at this epoch (0-based; 0: from the first epoch).
+    /// the first epoch to --feed-predicted at this epoch (0-based; 0: from the first epoch; at
+    /// K ≥ the epochs the full share is never reached). Needs a feeding share above 0.
     #[arg(long)]
     pub feed_anneal_epochs: Option<usize>,
     /// Override the preset's data-parallel shards per batch: each batch's gradient computed in
@@ -91,6 +92,13 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
         cfg.feed_predicted = p;
     }
     if let Some(k) = a.feed_anneal_epochs {
+        if k > 0 && cfg.feed_predicted <= 0.0 {
+            return Err(super::UsageError(format!(
+                "--feed-anneal-epochs: found {k}, but the feeding share is 0 (teacher forcing at preset {}); give --feed-predicted P > 0 or leave --feed-anneal-epochs out",
+                a.preset.name()
+            ))
+            .into());
+        }
         cfg.feed_anneal_epochs = k;
     }
     if let Some(k) = a.shards {

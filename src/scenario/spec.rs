@@ -142,7 +142,8 @@ pub struct FlowSpec {
 pub struct BurstSpec {
     /// Mean arrivals per burst, 1 ≤ m ≤ 20 (1: plain Poisson arrivals).
     pub mean_size: f64,
-    /// Time over which a burst's arrivals spread, s (default 5).
+    /// Time over which a burst's arrivals spread, s (default 5; with `arrival_waves`, seconds
+    /// of the waves' clock, so a burst arriving on a wave of factor m spreads over `within_s / m`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub within_s: Option<f64>,
 }
