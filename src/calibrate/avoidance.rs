@@ -82,8 +82,14 @@ pub const MOTION_STATS: [&str; 9] = [
 
 /// Sum of W1/σ(real) over [`MOTION_STATS`] (a statistic missing on one side counts 1).
 pub fn motion_miss(real: &CrowdStats, got: &CrowdStats) -> f64 {
+    w1_sum(real, got, &MOTION_STATS)
+}
+
+/// Sum of W1/σ(real) over the statistics `names`, in order, from one comparison (a statistic
+/// missing on one side counts 1).
+pub fn w1_sum(real: &CrowdStats, got: &CrowdStats, names: &[&str]) -> f64 {
     let d = compare(real, got);
-    MOTION_STATS
+    names
         .iter()
         .map(|name| {
             d.iter()
@@ -92,6 +98,20 @@ pub fn motion_miss(real: &CrowdStats, got: &CrowdStats) -> f64 {
                 .unwrap_or(1.0)
         })
         .sum()
+}
+
+/// The index of the smallest of `scores` (`None`: not a candidate) if it is strictly below
+/// `without`; the first of equal scores wins, and a tie with `without` keeps what there was.
+pub fn closest_below(scores: impl IntoIterator<Item = Option<f64>>, without: f64) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for (k, s) in scores.into_iter().enumerate() {
+        if let Some(s) = s
+            && s < best.map_or(without, |b| b.1)
+        {
+            best = Some((k, s));
+        }
+    }
+    best.map(|b| b.0)
 }
 
 /// One avoidance the calibration fitted: its fit's miss (speed, rate, standing) and its

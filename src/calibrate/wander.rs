@@ -19,7 +19,7 @@
 
 use serde::Serialize;
 
-use super::avoidance::motion_miss;
+use super::avoidance::{closest_below, motion_miss};
 use super::fit::{CalibrateError, simulate_stats};
 use crate::data::stats::{CrowdStats, NN_BANDS_M, nn_band_name};
 use crate::scenario::ScenarioSpec;
@@ -101,13 +101,10 @@ pub fn try_spreads(
 /// The eligible trial with the smallest motion miss, if it is below `without` (strictly: a
 /// tie keeps the straight walkers).
 pub fn best_spread(trials: &[WanderTrial], without: f64) -> Option<usize> {
-    let mut best: Option<(usize, f64)> = None;
-    for (k, t) in trials.iter().enumerate() {
-        if t.eligible && t.motion_miss < best.map_or(without, |b| b.1) {
-            best = Some((k, t.motion_miss));
-        }
-    }
-    best.map(|b| b.0)
+    closest_below(
+        trials.iter().map(|t| t.eligible.then_some(t.motion_miss)),
+        without,
+    )
 }
 
 #[cfg(test)]

@@ -17,9 +17,9 @@
 
 use serde::Serialize;
 
-use super::avoidance::motion_miss;
+use super::avoidance::{MOTION_STATS, closest_below, w1_sum};
 use super::fit::{CalibrateError, simulate_stats};
-use crate::data::stats::{CrowdStats, compare};
+use crate::data::stats::CrowdStats;
 use crate::scenario::ScenarioSpec;
 use crate::scenario::spec::ArrivalWavesSpec;
 
@@ -42,14 +42,12 @@ pub struct WaveTrial {
 }
 
 /// How far a simulation's crowd is from the real one for the waves' choice: the motion miss
-/// ([`motion_miss`]) plus the people per frame's W1/σ (1 if missing).
+/// ([`super::avoidance::motion_miss`]) plus the people per frame's W1/σ (1 if missing), from one
+/// comparison.
 pub fn score(real: &CrowdStats, got: &CrowdStats) -> f64 {
-    let ppf = compare(real, got)
-        .iter()
-        .find(|d| d.name == "people_per_frame")
-        .and_then(|d| d.w1_over_sigma)
-        .unwrap_or(1.0);
-    motion_miss(real, got) + ppf
+    let mut names = MOTION_STATS.to_vec();
+    names.push("people_per_frame");
+    w1_sum(real, got, &names)
 }
 
 /// `spec` with arrival waves of spread `sd` at [`WAVE_TAU_S`] (0: the key left out).
@@ -86,13 +84,7 @@ pub fn try_waves(
 
 /// The trial with the smallest score, if it is below `without` (a tie keeps steady rates).
 pub fn best_waves(trials: &[WaveTrial], without: f64) -> Option<usize> {
-    let mut best: Option<(usize, f64)> = None;
-    for (k, t) in trials.iter().enumerate() {
-        if t.score < best.map_or(without, |b| b.1) {
-            best = Some((k, t.score));
-        }
-    }
-    best.map(|b| b.0)
+    closest_below(trials.iter().map(|t| Some(t.score)), without)
 }
 
 #[cfg(test)]
