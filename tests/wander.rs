@@ -65,3 +65,77 @@ fn wandering_is_deterministic_and_off_means_as_before() {
     assert_eq!(off.recording.rows, absent.recording.rows);
     assert_ne!(a.recording.rows, absent.recording.rows);
 }
+
+/// By turns (`wander_turns`): a held heading, re-aimed now and then. Paths bend about as much
+/// over 8 s as with the smooth drift of the same spread, but most steps do not turn at all,
+/// so the median turn per step is far below the smooth drift's; the big turns are the
+/// re-aims (the p95).
+#[test]
+fn wandering_by_turns_runs_straight_between_turns() {
+    let smooth = run(r#""wander_deg": 15, "wander_tau_s": 8"#);
+    let turns = run(r#""wander_deg": 15, "wander_tau_s": 8, "wander_turns": true"#);
+    let straight = run("");
+    let stat = |o: &SimOutput, name: &str| {
+        crowd_stats(std::slice::from_ref(&o.recording))
+            .get(name)
+            .unwrap()
+            .summary
+            .clone()
+    };
+    let (ts, tt, t0) = (
+        stat(&smooth, "turn_deg"),
+        stat(&turns, "turn_deg"),
+        stat(&straight, "turn_deg"),
+    );
+    let st = stat(&turns, "straightness_8s");
+    println!("turn: smooth {ts:?}\nturns {tt:?}\nstraight {t0:?}\nstraightness by turns {st:?}");
+    assert!(st.mean.unwrap() < 0.995 && st.p5.unwrap() < 0.985, "{st:?}");
+    assert!(
+        tt.p50.unwrap() < 0.5 * ts.p50.unwrap(),
+        "median turn per step by turns {tt:?}, smooth {ts:?}"
+    );
+    assert!(tt.p95.unwrap() > 2.0 * t0.p95.unwrap(), "{tt:?} vs {t0:?}");
+    assert!(turns.stats.finished >= 40, "{:?}", turns.stats);
+    assert_eq!(turns.stats.stuck, 0, "{:?}", turns.stats);
+    // Deterministic, and a different walk from the smooth drift's.
+    let again = run(r#""wander_deg": 15, "wander_tau_s": 8, "wander_turns": true"#);
+    assert_eq!(turns.recording.rows, again.recording.rows);
+    assert_ne!(turns.recording.rows, smooth.recording.rows);
+}
+
+/// Pairs walk straight between turns too: a group's members re-aim together (the same draws,
+/// each from its own field's direction), so the cohesion term has nothing to pull back between
+/// turns, and the pairs' median turn per step stays well below the smooth drift's.
+#[test]
+fn companions_walk_straight_between_turns() {
+    let scenario = |turns: bool| {
+        format!(
+            r#"{{"name": "pairs", "seed": 9,
+            "bounds": {{"min": [0, 0], "max": [40, 16]}},
+            "flows": [{{"origin": {{"rect": [0.5, 4, 1.5, 12]}}, "destination": {{"rect": [39, 0, 40, 16]}},
+                       "rate_per_min": 4, "speed": {{"mean_m_s": 1.3, "std_m_s": 0.1}},
+                       "groups": {{"fraction": 1.0, "size": [2, 2]}}}}],
+            "social_force": {{"wander_deg": 15, "wander_tau_s": 8, "wander_turns": {turns}}},
+            "simulation": {{"duration_s": 300, "stuck_after_s": 10}}}}"#
+        )
+    };
+    let median_turn = |turns: bool| {
+        let sc = parse_scenario(Path::new("pairs.json"), scenario(turns).as_bytes())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let o = simulate(&sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
+        assert!(
+            o.stats.finished >= 20 && o.stats.stuck == 0,
+            "{:?}",
+            o.stats
+        );
+        crowd_stats(std::slice::from_ref(&o.recording))
+            .get("turn_deg")
+            .unwrap()
+            .summary
+            .p50
+            .unwrap()
+    };
+    let (smooth, turns) = (median_turn(false), median_turn(true));
+    println!("pairs' median turn per step: smooth {smooth}°, by turns {turns}°");
+    assert!(turns < 0.5 * smooth, "by turns {turns}°, smooth {smooth}°");
+}

@@ -49,7 +49,7 @@ struct Scene<'a> {
 #[derive(Debug, Clone, Copy)]
 struct Behaviours {
     avoidance: Avoidance,
-    wander_deg: f64,
+    drift: wander::Drift,
     waves_sd: f64,
 }
 
@@ -70,7 +70,7 @@ impl Scene<'_> {
             &self.real,
             factors,
             b.avoidance,
-            (b.wander_deg, b.waves_sd),
+            (b.drift, b.waves_sd),
         );
         let mut s = spec::scenario_spec(
             self.req.name,
@@ -84,7 +84,7 @@ impl Scene<'_> {
         if let Some(d) = self.req.duration_s {
             s.simulation.duration_s = Some(d);
         }
-        waves::with_waves(wander::with_wander(s, b.wander_deg), b.waves_sd)
+        waves::with_waves(wander::with_wander(s, b.drift), b.waves_sd)
     }
 
     /// The fit ([`fit::fit`]) of the scenario with behaviours `b`, from the factors `start`.
@@ -121,7 +121,7 @@ fn fit_avoidances(scene: &Scene) -> Result<(Kept, f64, Vec<AvoidanceTrial>), Cal
     for (k, avoidance) in Avoidance::ALL.into_iter().enumerate() {
         let b = Behaviours {
             avoidance,
-            wander_deg: 0.0,
+            drift: wander::Drift::NONE,
             waves_sd: 0.0,
         };
         let fitted = scene.fit(b, [1.0; 4])?;
@@ -159,7 +159,7 @@ fn add_drift(
         return Ok((straight, spreads));
     };
     let b = Behaviours {
-        wander_deg: spreads[k].wander_deg,
+        drift: spreads[k].drift(),
         ..straight.behaviours
     };
     let refit = scene.fit(b, straight.factors)?;

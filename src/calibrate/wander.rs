@@ -11,6 +11,12 @@
 //! raises) is refitted (a drifting walker takes longer to cross, so the rate and speed factors
 //! move) and kept if its refitted motion is still closer than without drift.
 //!
+//! Each spread is tried twice: as the smooth drift and *by turns* (`wander_turns`: a held
+//! heading, re-aimed on average every [`TURN_TAU_S`]; `sim::wander`), whose paths run straight
+//! between turns as real ones do. On univ_like (smooth 6° shipped before), turns of 15° at
+//! τ 8 s took the W1/σ of the turn per step from 0.29 to 0.08, straightness from 0.42 to 0.18
+//! and acceleration from 0.26 to 0.13 (one simulation each, 2026-12-17).
+//!
 //! A spread is only eligible if it keeps the median turn per step in every nearest-neighbour
 //! band within [`BAND_P50_TOL_DEG`] of the real one, or no further off than the straight
 //! walkers are ([`band_p50_excess`]): the issue's own target, which W1 (dominated by the tails)
@@ -24,8 +30,56 @@ use super::fit::{CalibrateError, simulate_stats};
 use crate::data::stats::{CrowdStats, NN_BANDS_M, nn_band_name};
 use crate::scenario::ScenarioSpec;
 
-/// The spreads tried, degrees (the drift's correlation time is the scenario default, 4 s).
+/// The spreads tried, degrees (the smooth drift's correlation time is the scenario default,
+/// 4 s).
 pub const WANDER_DEG: [f64; 4] = [6.0, 12.0, 18.0, 24.0];
+/// The spreads tried by turns, degrees.
+pub const TURN_DEG: [f64; 4] = [5.0, 10.0, 15.0, 20.0];
+/// The mean time between turns, s: not fitted (on univ_like 6 s and 8 s scored alike, 4 s
+/// raised the turn per step on zara_like).
+pub const TURN_TAU_S: f64 = 8.0;
+
+/// A wandering: its spread and kind (0°: walking straight).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Drift {
+    pub wander_deg: f64,
+    /// By turns (`social_force.wander_turns`, at [`TURN_TAU_S`]) rather than smooth.
+    pub turns: bool,
+}
+
+impl Drift {
+    pub const NONE: Drift = Drift {
+        wander_deg: 0.0,
+        turns: false,
+    };
+
+    /// Every drift tried: the smooth spreads, then the spreads by turns.
+    pub fn tried() -> impl Iterator<Item = Drift> {
+        let smooth = WANDER_DEG.iter().map(|&w| Drift {
+            wander_deg: w,
+            turns: false,
+        });
+        smooth.chain(TURN_DEG.iter().map(|&w| Drift {
+            wander_deg: w,
+            turns: true,
+        }))
+    }
+
+    /// How the scenario's description names it.
+    pub fn describe(self) -> String {
+        match (self.wander_deg > 0.0, self.turns) {
+            (false, _) => "none".to_string(),
+            (true, false) => format!(
+                "a smooth drift of the walking direction, spread {}°",
+                self.wander_deg
+            ),
+            (true, true) => format!(
+                "by turns: a held heading, re-aimed on average every {TURN_TAU_S} s at a spread of {}°",
+                self.wander_deg
+            ),
+        }
+    }
+}
 
 /// A band's median turn may differ from the real one by this much, degrees.
 pub const BAND_P50_TOL_DEG: f64 = 1.0;
@@ -45,10 +99,12 @@ pub fn band_p50_excess(real: &CrowdStats, got: &CrowdStats) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// One spread the calibration simulated.
+/// One drift the calibration simulated.
 #[derive(Debug, Clone, Serialize)]
 pub struct WanderTrial {
     pub wander_deg: f64,
+    /// By turns rather than smooth.
+    pub turns: bool,
     /// Motion miss of one simulation with this drift, at the factors fitted without it.
     pub motion_miss: f64,
     /// [`band_p50_excess`] of that simulation, degrees.
@@ -61,10 +117,24 @@ pub struct WanderTrial {
     pub chosen: bool,
 }
 
-/// `spec` with `wander_deg` set (0: the key left out, as before drifting existed).
-pub fn with_wander(mut spec: ScenarioSpec, wander_deg: f64) -> ScenarioSpec {
-    spec.social_force.wander_deg = (wander_deg > 0.0).then_some(wander_deg);
+/// `spec` with the drift set (0°: the keys left out, as before drifting existed; smooth: no
+/// `wander_turns` key, as before turns existed).
+pub fn with_wander(mut spec: ScenarioSpec, d: Drift) -> ScenarioSpec {
+    let on = d.wander_deg > 0.0;
+    let f = &mut spec.social_force;
+    f.wander_deg = on.then_some(d.wander_deg);
+    f.wander_tau_s = (on && d.turns).then_some(TURN_TAU_S);
+    f.wander_turns = (on && d.turns).then_some(true);
     spec
+}
+
+impl WanderTrial {
+    pub fn drift(&self) -> Drift {
+        Drift {
+            wander_deg: self.wander_deg,
+            turns: self.turns,
+        }
+    }
 }
 
 /// Whether a drift whose band excess is `excess` may be written, the straight walkers' being
@@ -73,7 +143,7 @@ pub fn eligible(excess: f64, straight: f64) -> bool {
     excess <= straight.max(0.0) + EXCESS_SLACK_DEG
 }
 
-/// Simulates `spec` with every spread of [`WANDER_DEG`]; returns the trials, none chosen yet.
+/// Simulates `spec` with every drift of [`Drift::tried`]; returns the trials, none chosen yet.
 /// `base` is the straight walkers' [`band_p50_excess`] (the fit's).
 pub fn try_spreads(
     spec: &ScenarioSpec,
@@ -81,13 +151,13 @@ pub fn try_spreads(
     base: f64,
     path: &std::path::Path,
 ) -> Result<Vec<WanderTrial>, CalibrateError> {
-    WANDER_DEG
-        .iter()
-        .map(|&w| {
-            let stats = simulate_stats(&with_wander(spec.clone(), w), path)?;
+    Drift::tried()
+        .map(|d| {
+            let stats = simulate_stats(&with_wander(spec.clone(), d), path)?;
             let excess = band_p50_excess(real, &stats);
             Ok(WanderTrial {
-                wander_deg: w,
+                wander_deg: d.wander_deg,
+                turns: d.turns,
                 motion_miss: motion_miss(real, &stats),
                 band_p50_excess_deg: excess,
                 eligible: eligible(excess, base),
@@ -115,6 +185,7 @@ mod tests {
     fn the_closest_spread_wins_only_if_it_beats_walking_straight() {
         let t = |w: f64, m: f64| WanderTrial {
             wander_deg: w,
+            turns: false,
             motion_miss: m,
             band_p50_excess_deg: 0.0,
             eligible: w < 24.0,

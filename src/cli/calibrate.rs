@@ -145,8 +145,9 @@ fn choices(c: &Calibration) -> String {
     s.push_str("\nwandering at the written avoidance (one simulation each at its fitted factors; the closest refitted):\n");
     for w in &c.wander {
         s.push_str(&format!(
-            "  {:.0}°: motion miss {:.3}, band medians {:.2}° past the 1° tolerance{}{}{}\n",
+            "  {:.0}°{}: motion miss {:.3}, band medians {:.2}° past the 1° tolerance{}{}{}\n",
             w.wander_deg,
+            if w.turns { " by turns" } else { " smooth" },
             w.motion_miss,
             w.band_p50_excess_deg,
             if w.eligible { "" } else { " (not eligible)" },
@@ -157,7 +158,7 @@ fn choices(c: &Calibration) -> String {
         ));
     }
     if !c.wander.iter().any(|w| w.chosen) {
-        s.push_str("  none written: no eligible spread came closer than walking straight (after its refit)\n");
+        s.push_str("  none written: no eligible drift came closer than walking straight (after its refit)\n");
     }
     s.push_str("\narrival waves (one simulation each at the fitted factors; score: motion miss + people per frame W1/σ; the closest refitted):\n");
     if c.waves.is_empty() {

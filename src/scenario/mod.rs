@@ -192,6 +192,9 @@ pub struct SocialForce {
     pub wander_deg: f64,
     /// Correlation time of the drift, s.
     pub wander_tau_s: f64,
+    /// The drift held and redrawn at random times (turns) instead of smooth
+    /// ([`crate::sim::wander::WanderStep::turns`]).
+    pub wander_turns: bool,
 }
 
 impl Default for SocialForce {
@@ -218,6 +221,7 @@ impl Default for SocialForce {
             anticipation_max_m_s2: 5.0,
             wander_deg: 0.0,
             wander_tau_s: 4.0,
+            wander_turns: false,
         }
     }
 }

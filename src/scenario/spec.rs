@@ -275,9 +275,16 @@ pub struct SocialForceSpec {
     /// its shortest path, degrees (real paths bend gently; `sim::wander`); 0 switches it off [0].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wander_deg: Option<f64>,
-    /// Correlation time of the drift, s [4].
+    /// Correlation time of the drift (by turns: the mean time between turns), s [4].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wander_tau_s: Option<f64>,
+    /// Wandering by turns: each walker holds a heading and walks straight along it, re-aiming
+    /// at random times (on average every `wander_tau_s`) at its route's direction turned by a
+    /// draw of spread `wander_deg`, or at once when the held heading is 45° off its route; a
+    /// walking group re-aims together. Paths run straight and turn now and then instead of
+    /// bending at every step (`sim::wander`) [false].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wander_turns: Option<bool>,
 }
 
 /// Simulation timing.

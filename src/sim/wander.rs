@@ -17,6 +17,19 @@
 //!
 //! A walker's state starts drawn from the stationary distribution, so people enter the view
 //! already mid-curve, as real people do.
+//!
+//! **By turns** (`social_force.wander_turns`): each walker holds a heading (absolute, not an
+//! offset from its floor field's direction) and walks straight along it; on each step, with
+//! probability 1 − a (so on average every τ), or when the held heading has come more than
+//! [`REAIM_DEG`] off the field's direction (a corner, an obstacle, the goal passed), it re-aims:
+//! the field's direction turned by a draw from N(0, `wander_deg`). Why: real walkers mostly go
+//! straight and turn now and then. On zara2 the real median turn per 0.4 s step is 0.4° (mean
+//! 2.7°) and the straightness over 8 s 0.988, against 0.8° and 0.996 for zara_like: synthetic
+//! walkers turn more per step and less over seconds. An offset held from the field's direction
+//! does not give straight legs: the field's waypoint is a few metres ahead, so a walker off its
+//! line sees the direction to it turn at every step (sd 10°, τ 4 s on zara_like: median turn
+//! per step 1.6°), as the smooth drift did. A re-aim takes the steering's relaxation time
+//! (about a second).
 
 use super::forces::V2;
 
@@ -40,6 +53,20 @@ pub struct WanderStep {
     norm: f64,
     /// Stationary standard deviation of the offset angle, radians.
     sd_rad: f64,
+    /// By turns (module doc): a held heading, re-aimed with probability `1 − a` per step.
+    turns: bool,
+}
+
+/// By turns, a walker whose held heading is this far off its floor field's direction re-aims
+/// at once, degrees: past a corner or an obstacle the field turns, and a walker holding its
+/// old heading would walk into the wall.
+pub const REAIM_DEG: f64 = 45.0;
+
+/// `a` wrapped into (−π, π], radians.
+fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let x = a.rem_euclid(t);
+    if x > std::f64::consts::PI { x - t } else { x }
 }
 
 impl WanderStep {
@@ -50,7 +77,44 @@ impl WanderStep {
             kick: (1.0 - a * a).sqrt(),
             norm: (1.0 + a) / (1.0 + a * a).sqrt(),
             sd_rad: sd_deg.to_radians(),
+            turns: false,
         }
+    }
+
+    /// The drift by turns (module doc): a held heading, re-aimed on average every `tau_s`.
+    pub fn turns(dt_s: f64, tau_s: f64, sd_deg: f64) -> WanderStep {
+        WanderStep {
+            norm: 1.0,
+            turns: true,
+            ..WanderStep::new(dt_s, tau_s, sd_deg)
+        }
+    }
+
+    /// Whether the walkers wander by turns ([`WanderStep::turn`]) rather than smoothly.
+    pub fn by_turns(&self) -> bool {
+        self.turns
+    }
+
+    /// By turns: the heading a walker holds after this step (`x1`, radians, absolute), given
+    /// the direction of its floor field `field_rad`, a standard normal draw `z` and a uniform
+    /// draw `u` in [0, 1); `w` is `None` on its first walking step (it aims then).
+    pub fn turn(&self, w: Option<Wander>, field_rad: f64, z: f64, u: f64) -> Wander {
+        let max = MAX_ANGLE_DEG.to_radians();
+        let aim = || field_rad + (self.sd_rad * z).clamp(-max, max);
+        let held = match w {
+            Some(w)
+                if u >= 1.0 - self.a && wrap(w.x1 - field_rad).abs() <= REAIM_DEG.to_radians() =>
+            {
+                w.x1
+            }
+            _ => aim(),
+        };
+        Wander { x1: held, x2: 0.0 }
+    }
+
+    /// By turns: the offset of the held heading from the field's direction, radians.
+    pub fn turn_offset(&self, w: Wander, field_rad: f64) -> f64 {
+        wrap(w.x1 - field_rad)
     }
 
     /// A state drawn from the stationary distribution, from two standard normal draws.
@@ -166,6 +230,48 @@ mod tests {
         let lag1: f64 =
             d.windows(2).map(|p| p[0] * p[1]).sum::<f64>() / d.iter().map(|x| x * x).sum::<f64>();
         assert!(lag1 > 0.9, "lag-1 correlation of the changes {lag1}");
+    }
+
+    /// By turns the heading is held (whatever the field's direction does, up to `REAIM_DEG`)
+    /// and re-aimed with probability 1 − a per step, at the field's direction plus the draw.
+    #[test]
+    fn by_turns_the_heading_is_held_until_a_turn() {
+        let st = WanderStep::turns(0.04, 8.0, 10.0);
+        let a = (-0.04f64 / 8.0).exp();
+        // The first step aims: field direction + 10° × z.
+        let w = st.turn(None, 0.3, 1.0, 0.99);
+        assert!((st.turn_offset(w, 0.3) - 10f64.to_radians()).abs() < 1e-12);
+        // Held while the field turns by 30° (offset now 40°), even with a new draw.
+        let held = st.turn(Some(w), 0.3 - 30f64.to_radians(), -2.0, 1.0 - a);
+        assert_eq!(held, w);
+        // Past 45° off the field it re-aims at once.
+        let reaimed = st.turn(Some(w), 0.3 - 40f64.to_radians(), 0.5, 0.99);
+        assert!(
+            (st.turn_offset(reaimed, 0.3 - 40f64.to_radians()) - 5f64.to_radians()).abs() < 1e-12
+        );
+        // A turn: u below 1 − a.
+        let turned = st.turn(Some(w), 0.3, -1.0, 0.0);
+        assert!((st.turn_offset(turned, 0.3) + 10f64.to_radians()).abs() < 1e-12);
+        // The offset wraps: a held heading of +179° is 2° clockwise of a field at −179°.
+        let w = st.turn(None, 179f64.to_radians(), 0.0, 0.99);
+        assert!((st.turn_offset(w, -179f64.to_radians()) + 2f64.to_radians()).abs() < 1e-9);
+    }
+
+    /// Turns come on average every τ: over 10⁵ steps of 0.04 s at τ 8 s, 500 ± 10 %.
+    #[test]
+    fn by_turns_the_mean_time_between_turns_is_tau() {
+        use rand::Rng;
+        let st = WanderStep::turns(0.04, 8.0, 10.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut w = st.turn(None, 0.0, z(&mut rng), 0.5);
+        let mut turns = 0;
+        for _ in 0..100_000 {
+            let u = rng.random::<f64>();
+            let v = st.turn(Some(w), 0.0, z(&mut rng), u);
+            turns += usize::from(v != w);
+            w = v;
+        }
+        assert!((450..=550).contains(&turns), "{turns} turns");
     }
 
     #[test]

@@ -179,11 +179,12 @@ impl<'a> Simulation<'a> {
             noise_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x006e_6f69_7365),
             wander_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x0000_7761_6e64_6572),
             wander_step: (sc.social_force.wander_deg > 0.0).then(|| {
-                WanderStep::new(
-                    sc.timing.dt_s,
-                    sc.social_force.wander_tau_s,
-                    sc.social_force.wander_deg,
-                )
+                let f = &sc.social_force;
+                let new = match f.wander_turns {
+                    true => WanderStep::turns,
+                    false => WanderStep::new,
+                };
+                new(sc.timing.dt_s, f.wander_tau_s, f.wander_deg)
             }),
             waves_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x7761_7665_7300),
             waves: None,

@@ -145,6 +145,7 @@ pub fn social_force(c: &mut Ctx, s: &ScenarioSpec) -> SocialForce {
             |x| (0.5..=60.0).contains(&x),
             "a time in seconds, 0.5 ≤ τ ≤ 60",
         ),
+        wander_turns: f.wander_turns.unwrap_or(d.wander_turns),
     }
 }
 

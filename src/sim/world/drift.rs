@@ -2,6 +2,7 @@
 //! directions ([`crate::sim::wander`]) and the overlap bound ([`crate::sim::contact`]). Split
 //! from `world.rs`: the same `Simulation`, its state private to the world module.
 
+use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use super::{Simulation, rv};
@@ -17,12 +18,48 @@ impl Simulation<'_> {
         let Some(st) = self.wander_step else {
             return;
         };
+        // By turns, a walking group's members re-aim together: its first member in agent order
+        // draws the step's turn and offset for all, each applies them to its own field's
+        // direction. (Drawn each on its own, companions drifted apart and the cohesion term
+        // pulled them back at every step: on zara_like, 43.8 % of whose arrivals are pairs,
+        // the median turn per step rose from 0.8° to 1.2° at 10° and τ 8 s. One heading held by
+        // the whole group was worse: near a dwell spot or the goal a member's own direction
+        // differs, and members looped.)
+        let mut group_draws: std::collections::HashMap<u32, (f64, f64)> = Default::default();
         for a in &mut self.agents {
             let rng = &mut self.wander_rng;
-            let mut z = || -> f64 { StandardNormal.sample(rng) };
+            if st.by_turns() {
+                // By turns the walker needs its field's direction; standing, it holds a spot
+                // and aims afresh when it walks on.
+                let Some(f) = a.state.field else {
+                    (a.wander, a.state.wander_rad) = (None, 0.0);
+                    continue;
+                };
+                let to = crate::sim::forces::sub(
+                    self.env.fields[f].waypoint(&self.env.raster, a.state.pos),
+                    a.state.pos,
+                );
+                let field_rad = to[1].atan2(to[0]);
+                let mut draw = || {
+                    let u = rng.random::<f64>();
+                    (StandardNormal.sample(rng), u)
+                };
+                let (z, u) = match a.state.group {
+                    0 => draw(),
+                    g => *group_draws.entry(g).or_insert_with(draw),
+                };
+                let w = st.turn(a.wander, field_rad, z, u);
+                a.wander = Some(w);
+                a.state.wander_rad = st.turn_offset(w, field_rad);
+                continue;
+            }
             let w = match a.wander {
-                Some(w) => st.advance(w, z()),
-                None => st.start(z(), z()),
+                // One normal per step, as before turns existed (these scenes keep their bytes).
+                Some(w) => st.advance(w, StandardNormal.sample(rng)),
+                None => {
+                    let z1 = StandardNormal.sample(rng);
+                    st.start(z1, StandardNormal.sample(rng))
+                }
             };
             a.wander = Some(w);
             a.state.wander_rad = if a.state.field.is_some() {
