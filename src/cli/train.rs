@@ -52,6 +52,10 @@ pub struct TrainArgs {
     /// K ≥ the epochs the full share is never reached). Needs a feeding share above 0.
     #[arg(long)]
     pub feed_anneal_epochs: Option<usize>,
+    /// Decay the learning rate by a cosine over the run, from the preset's rate at the first
+    /// batch to this share of it at the end (0 < F ≤ 1; default: constant).
+    #[arg(long)]
+    pub lr_decay_to: Option<f64>,
     /// Override the preset's data-parallel shards per batch: each batch's gradient computed in
     /// this many parts side by side (on up to this many threads) and averaged. The weights
     /// depend on the shard count, not on the machine.
@@ -100,6 +104,15 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
             .into());
         }
         cfg.feed_anneal_epochs = k;
+    }
+    if let Some(f) = a.lr_decay_to {
+        if !(f > 0.0 && f <= 1.0) {
+            return Err(super::UsageError(format!(
+                "--lr-decay-to: found {f}, expected a share of the learning rate, 0 < F ≤ 1"
+            ))
+            .into());
+        }
+        cfg.lr_decay_to = Some(f);
     }
     if let Some(k) = a.shards {
         cfg.shards = at_least_one("--shards", k, "1 shard")?;

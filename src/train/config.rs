@@ -11,7 +11,8 @@ pub enum Preset {
     /// The paper's sizes: LSTM 256, embeddings 64, batch 24, 100 epochs (a GPU or a long run).
     Paper,
     /// Sized for the five-scene table for `hh` and `hho` on 2 CPU cores (see the README figures):
-    /// small models, 4 epochs × 1200 windows, scheduled sampling, 2 shards.
+    /// small models, 4 epochs × 1200 windows, scheduled sampling, the learning rate decaying to
+    /// a tenth, 2 shards.
     Default,
     /// A minute or two: tests and CI.
     Quick,
@@ -77,6 +78,12 @@ pub struct TrainConfig {
     /// written when 0, so their config JSON and `config_sha256` are unchanged).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub feed_anneal_epochs: usize,
+    /// Cosine decay of the learning rate over the run: from `lr` at the first batch to this
+    /// share of it after the last epoch's last batch ([`TrainConfig::lr_at`]), so the last
+    /// epochs take smaller steps. `None`: the constant `lr` (runs written before this field
+    /// existed; not written then, so their config JSON and `config_sha256` are unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lr_decay_to: Option<f64>,
     /// Data-parallel shards per batch: each batch's windows are split into this many parts
     /// whose gradients are computed on separate model replicas (side by side when threads
     /// allow) and averaged, weighted by agents (`train::shards`). The same step as one pass, up
@@ -112,6 +119,17 @@ impl TrainConfig {
         }
     }
 
+    /// The learning rate of batch `batch` of `batches` in `epoch` (0-based): `lr`, or with
+    /// `lr_decay_to` f the cosine from `lr` to f·`lr` over the run's `epochs`.
+    pub fn lr_at(&self, epoch: usize, batch: usize, batches: usize) -> f64 {
+        let Some(f) = self.lr_decay_to else {
+            return self.lr;
+        };
+        let t = (epoch as f64 + batch as f64 / batches.max(1) as f64) / self.epochs.max(1) as f64;
+        let cos = (1.0 + (std::f64::consts::PI * t.clamp(0.0, 1.0)).cos()) / 2.0;
+        self.lr * (f + (1.0 - f) * cos)
+    }
+
     /// The preset's settings for a learned model.
     pub fn preset(preset: Preset, model: ModelName) -> Result<TrainConfig, ModelError> {
         let (aggregator, obstacles) = model.graph().ok_or(ModelError::NotLearned(model.name()))?;
@@ -143,6 +161,7 @@ impl TrainConfig {
             rotate: true,
             feed_predicted: 0.0,
             feed_anneal_epochs: 0,
+            lr_decay_to: None,
             shards: 1,
             seed: 42,
         };
@@ -156,7 +175,10 @@ impl TrainConfig {
             // leave-one-out splits, and no early stop (README, "Scheduled sampling"). Two
             // shards: `bench train` uses both cores (1.66× on the hotel split), the weights do
             // not depend on the threads, and the CV-origin evidence on all five val parts was
-            // measured with them.
+            // measured with them. The learning rate decays by a cosine to a tenth over the run:
+            // lower best validation ADE for hho on all five val parts (mean 0.526 against
+            // 0.547 m) and for hho_cv on four (0.461 against 0.473 m; README, "Learning-rate
+            // decay").
             Preset::Default => TrainConfig {
                 epochs: 4,
                 batch_size: 4,
@@ -165,6 +187,7 @@ impl TrainConfig {
                 train_windows_per_epoch: Some(1200),
                 val_windows: Some(200),
                 feed_predicted: 1.0,
+                lr_decay_to: Some(0.1),
                 shards: 2,
                 ..base(fc(32, 64, 16))
             },
@@ -197,6 +220,35 @@ mod tests {
         let two = serde_json::to_value(&cfg).unwrap();
         assert_eq!(two["shards"], 2);
         assert_eq!(serde_json::from_value::<TrainConfig>(two).unwrap(), cfg);
+    }
+
+    #[test]
+    fn the_learning_rate_decays_by_a_cosine_and_is_not_written_when_constant() {
+        let quick = TrainConfig::preset(Preset::Quick, ModelName::Hho).unwrap();
+        assert!(
+            !serde_json::to_string(&quick)
+                .unwrap()
+                .contains("lr_decay_to")
+        );
+        assert_eq!(quick.lr_at(1, 99, 100), quick.lr);
+        let cfg = TrainConfig::preset(Preset::Default, ModelName::Hho).unwrap();
+        assert_eq!(cfg.lr_decay_to, Some(0.1));
+        assert_eq!(cfg.lr_at(0, 0, 100), 1e-3);
+        // Half way through the run: the mean of the two ends.
+        assert!((cfg.lr_at(2, 0, 100) - 0.55e-3).abs() < 1e-12);
+        // The last batch is just above the floor, which the end of the run reaches.
+        let last = cfg.lr_at(3, 99, 100);
+        assert!(last > 1e-4 && last < 1.001e-4, "{last}");
+        assert!((cfg.lr_at(4, 0, 100) - 1e-4).abs() < 1e-15);
+        // Falling at every batch.
+        let lrs: Vec<f64> = (0..4)
+            .flat_map(|e| (0..10).map(move |b| (e, b)))
+            .map(|(e, b)| cfg.lr_at(e, b, 10))
+            .collect();
+        assert!(lrs.windows(2).all(|w| w[1] < w[0]));
+        let v = serde_json::to_value(&cfg).unwrap();
+        assert_eq!(v["lr_decay_to"], 0.1);
+        assert_eq!(serde_json::from_value::<TrainConfig>(v).unwrap(), cfg);
     }
 
     #[test]

@@ -320,7 +320,7 @@ pub fn train(
             }
             let mut gp = step.grads;
             clip_global_norm(&model, &mut gp, cfg.clip_global_norm);
-            model = optim.step(cfg.lr, model, gp);
+            model = optim.step(cfg.lr_at(epoch, bi, batches.len()), model, gp);
             let agents = step.agents;
             loss_sum += value as f64 * agents;
             loss_n += agents;
