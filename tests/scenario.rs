@@ -381,3 +381,18 @@ fn readme_validate_glob_passes() {
     );
     assert!(stdout.contains("scenario.schema.json: skipped"), "{stdout}");
 }
+
+/// `wander_turns` without a spread would silently do nothing: it is refused, naming the field.
+#[test]
+fn wander_turns_without_a_spread_is_refused() {
+    let text = r#"{"name": "t", "seed": 1, "bounds": {"min": [0, 0], "max": [20, 10]},
+        "flows": [{"origin": {"rect": [0.5, 2, 1.5, 8]}, "destination": {"rect": [18.5, 2, 19.5, 8]}, "rate_per_min": 6}],
+        "social_force": {"wander_turns": true}}"#;
+    let err = crowdbench::scenario::parse_scenario(std::path::Path::new("t.json"), text.as_bytes())
+        .expect_err("refused");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("social_force.wander_turns") && msg.contains("wander_deg > 0"),
+        "{msg}"
+    );
+}

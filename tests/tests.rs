@@ -15,6 +15,7 @@ mod fuzz;
 mod geometry;
 mod hardening;
 mod limits;
+mod lr_decay;
 mod model;
 mod model_util;
 mod run;

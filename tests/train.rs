@@ -74,7 +74,7 @@ impl ModuleVisitor for Collect {
 }
 
 /// Every weight of the run's last checkpoint, in module order (bit patterns).
-fn weights(run: &std::path::Path) -> Vec<u32> {
+pub fn weights(run: &std::path::Path) -> Vec<u32> {
     let info: crowdbench::train::RunInfo =
         serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).expect("run.json"))
             .expect("json");
@@ -396,42 +396,4 @@ fn scheduled_sampling_runs_are_bit_identical() {
     };
     let (a, b) = (run("a"), run("b"));
     assert_eq!(weights(&a), weights(&b));
-}
-
-/// The learning rate's cosine decay depends on the epoch and batch only, so an interrupted
-/// run resumes to the weights of an uninterrupted one; and it is used (other weights than at
-/// the constant rate).
-#[test]
-fn lr_decay_resumes_to_the_same_weights_and_changes_them() {
-    let (tr, va) = data();
-    let mut cfg = tiny_config(ModelName::Hh);
-    cfg.lr_decay_to = Some(0.1);
-    let dir = tempfile::tempdir().expect("tempdir");
-    let (a, c, k) = (
-        dir.path().join("a"),
-        dir.path().join("c"),
-        dir.path().join("k"),
-    );
-    train(&cfg, &tr, &va, &a, &TrainOptions::default()).expect("train a");
-    let stop = TrainOptions {
-        stop_after_epochs: Some(1),
-        ..TrainOptions::default()
-    };
-    train(&cfg, &tr, &va, &c, &stop).expect("train c, 1 epoch");
-    let resume = TrainOptions {
-        resume: true,
-        ..TrainOptions::default()
-    };
-    train(&cfg, &tr, &va, &c, &resume).expect("resume c");
-    assert_eq!(
-        weights(&a),
-        weights(&c),
-        "resumed with the decay: same weights"
-    );
-    let constant = TrainConfig {
-        lr_decay_to: None,
-        ..cfg.clone()
-    };
-    train(&constant, &tr, &va, &k, &TrainOptions::default()).expect("train k");
-    assert_ne!(weights(&a), weights(&k), "the decay changes the steps");
 }

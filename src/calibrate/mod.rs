@@ -27,8 +27,8 @@
 //! figures alone miss); the round that came closest is kept. The fit is run with each of two
 //! **avoidances** ([`avoidance`]: the elliptical repulsion, or a weak one with anticipation),
 //! and the one whose walking motion (turning, acceleration, straightness, spacing) is closer to
-//! the real recording is written; then a smooth **drift** of the walking direction
-//! ([`wander`]) is tried at a few spreads: of those that keep the median turn per step in every
+//! the real recording is written; then a **drift** of the walking direction ([`wander`]:
+//! smooth, or by turns) is tried at a few spreads: of those that keep the median turn per step in every
 //! neighbour band within 1° of the real one (or no further off than straight walkers), the
 //! closest, refitted, is kept if its motion is closer still; last, if the crowd's count of
 //! people varies less than the real one, scene-wide **arrival waves** ([`waves`]) are tried at

@@ -5,17 +5,19 @@
 //! (README, "Calibrated scenes"). How much real paths bend differs by scene (straightness over
 //! 8 s, p5: univ 0.75, zara2 0.88, hotel 0.95), and a drift strong enough for univ would make
 //! hotel's walkers swerve, so the spread is chosen per scene: the scenario of the chosen
-//! avoidance's fit is simulated once with each spread of [`WANDER_DEG`], and the one whose
+//! avoidance's fit is simulated once with each drift of [`Drift::tried`], and the one whose
 //! walking motion is closest to the real recording ([`super::avoidance::motion_miss`], which
 //! weighs straightness against the turning per step and the acceleration that a drift also
 //! raises) is refitted (a drifting walker takes longer to cross, so the rate and speed factors
 //! move) and kept if its refitted motion is still closer than without drift.
 //!
-//! Each spread is tried twice: as the smooth drift and *by turns* (`wander_turns`: a held
-//! heading, re-aimed on average every [`TURN_TAU_S`]; `sim::wander`), whose paths run straight
-//! between turns as real ones do. On univ_like (smooth 6° shipped before), turns of 15° at
-//! τ 8 s took the W1/σ of the turn per step from 0.29 to 0.08, straightness from 0.42 to 0.18
-//! and acceleration from 0.26 to 0.13 (one simulation each, 2026-12-17).
+//! The drifts tried are the smooth spreads of [`WANDER_DEG`] and the spreads of [`TURN_DEG`]
+//! *by turns* (`wander_turns`: a held heading, re-aimed on average every [`TURN_TAU_S`];
+//! `sim::wander`), whose paths run straight between turns as real ones do. On univ_like
+//! (smooth 6° shipped before), turns of 10° at τ 8 s took the W1/σ of the turn per step from
+//! 0.29 to 0.13, straightness from 0.42 to 0.25 and acceleration from 0.26 to 0.16, 15° to
+//! 0.08, 0.18 and 0.13 (one simulation each, 2026-12-17); the calibration chose 10°, 15° moved
+//! a band median past the tolerance.
 //!
 //! A spread is only eligible if it keeps the median turn per step in every nearest-neighbour
 //! band within [`BAND_P50_TOL_DEG`] of the real one, or no further off than the straight

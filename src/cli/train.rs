@@ -53,7 +53,8 @@ pub struct TrainArgs {
     #[arg(long)]
     pub feed_anneal_epochs: Option<usize>,
     /// Decay the learning rate by a cosine over the run, from the preset's rate at the first
-    /// batch to this share of it at the end (0 < F ≤ 1; default: constant).
+    /// batch to this share of it at the end (0 < F ≤ 1; 1: a constant rate; default: the
+    /// preset's, 0.1 at `default`, constant at `quick` and `paper`).
     #[arg(long)]
     pub lr_decay_to: Option<f64>,
     /// Override the preset's data-parallel shards per batch: each batch's gradient computed in
@@ -73,10 +74,9 @@ fn at_least_one(flag: &str, value: usize, what: &str) -> Result<usize, super::Us
     Ok(value)
 }
 
-pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
-    let ds = Dataset::open(&a.dataset)?;
-    ds.scene(&a.scene)?;
-    let mut cfg = TrainConfig::preset(a.preset, a.model)?;
+/// `cfg` with the command line's overrides of its preset, or the usage error of the first bad
+/// one.
+fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     if let Some(e) = a.epochs {
         cfg.epochs = at_least_one("--epochs", e, "1 epoch")?;
     }
@@ -112,11 +112,21 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
             ))
             .into());
         }
-        cfg.lr_decay_to = Some(f);
+        // 1: a constant rate, written as no decay (the config of runs before the decay existed,
+        // so they can be resumed and reproduced at `default`).
+        cfg.lr_decay_to = (f < 1.0).then_some(f);
     }
     if let Some(k) = a.shards {
         cfg.shards = at_least_one("--shards", k, "1 shard")?;
     }
+    Ok(())
+}
+
+pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
+    let ds = Dataset::open(&a.dataset)?;
+    ds.scene(&a.scene)?;
+    let mut cfg = TrainConfig::preset(a.preset, a.model)?;
+    apply_overrides(&a, &mut cfg)?;
     let out = a.out.clone().unwrap_or_else(|| {
         run_dir(
             Path::new("runs"),

@@ -187,13 +187,13 @@ pub struct SocialForce {
     pub anticipation_horizon_s: f64,
     pub anticipation_range_m: f64,
     pub anticipation_max_m_s2: f64,
-    /// Stationary spread of a walker's smooth drift off its shortest path, degrees
-    /// ([`crate::sim::wander`]); 0: off.
+    /// Stationary spread of a walker's smooth drift off its shortest path (by turns: of each
+    /// re-aim), degrees ([`crate::sim::wander`]); 0: off.
     pub wander_deg: f64,
-    /// Correlation time of the drift, s.
+    /// Correlation time of the drift (by turns: the mean time between turns), s.
     pub wander_tau_s: f64,
-    /// The drift held and redrawn at random times (turns) instead of smooth
-    /// ([`crate::sim::wander::WanderStep::turns`]).
+    /// Wandering by turns: a held heading, re-aimed at random times, instead of the smooth
+    /// drift ([`crate::sim::wander::WanderStep::turns`]).
     pub wander_turns: bool,
 }
 

@@ -272,7 +272,8 @@ pub struct SocialForceSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub anticipation_max_m_s2: Option<f64>,
     /// Wandering: stationary spread of a smooth drift of each walker's desired direction off
-    /// its shortest path, degrees (real paths bend gently; `sim::wander`); 0 switches it off [0].
+    /// its shortest path (with `wander_turns`: the spread of each re-aim), degrees (real paths
+    /// bend; `sim::wander`); 0 switches it off [0].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wander_deg: Option<f64>,
     /// Correlation time of the drift (by turns: the mean time between turns), s [4].
@@ -280,8 +281,8 @@ pub struct SocialForceSpec {
     pub wander_tau_s: Option<f64>,
     /// Wandering by turns: each walker holds a heading and walks straight along it, re-aiming
     /// at random times (on average every `wander_tau_s`) at its route's direction turned by a
-    /// draw of spread `wander_deg`, or at once when the held heading is 45° off its route; a
-    /// walking group re-aims together. Paths run straight and turn now and then instead of
+    /// draw of spread `wander_deg`, or at once when the held heading is more than 45° off its
+    /// route; a walking group re-aims together. Needs `wander_deg` > 0. Paths run straight and turn now and then instead of
     /// bending at every step (`sim::wander`) [false].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wander_turns: Option<bool>,

@@ -22,7 +22,8 @@
 //! offset from its floor field's direction) and walks straight along it; on each step, with
 //! probability 1 − a (so on average every τ), or when the held heading has come more than
 //! [`REAIM_DEG`] off the field's direction (a corner, an obstacle, the goal passed), it re-aims:
-//! the field's direction turned by a draw from N(0, `wander_deg`). Why: real walkers mostly go
+//! the field's direction turned by a draw from N(0, `wander_deg`), clamped at ±[`REAIM_DEG`].
+//! Why: real walkers mostly go
 //! straight and turn now and then. On zara2 the real median turn per 0.4 s step is 0.4° (mean
 //! 2.7°) and the straightness over 8 s 0.988, against 0.8° and 0.996 for zara_like: synthetic
 //! walkers turn more per step and less over seconds. An offset held from the field's direction
@@ -99,7 +100,8 @@ impl WanderStep {
     /// the direction of its floor field `field_rad`, a standard normal draw `z` and a uniform
     /// draw `u` in [0, 1); `w` is `None` on its first walking step (it aims then).
     pub fn turn(&self, w: Option<Wander>, field_rad: f64, z: f64, u: f64) -> Wander {
-        let max = MAX_ANGLE_DEG.to_radians();
+        // Aims are clamped at the re-aim limit: an aim past it would be held for one step only.
+        let max = REAIM_DEG.to_radians();
         let aim = || field_rad + (self.sd_rad * z).clamp(-max, max);
         let held = match w {
             Some(w)

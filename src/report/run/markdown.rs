@@ -196,7 +196,7 @@ fn runs_table(r: &RunReport) -> String {
     if let Some(e) = r.runs.first() {
         let c = &e.config;
         s += &format!(
-            "\nPreset `{}`: {} epochs at most (patience {}), batch {} windows, {} training windows per epoch, {} validation windows, Adam lr {}, clipping at global norm {}, rotation augmentation {}, scheduled sampling {}; seed {}. Every run's full config, data digest and weights digest are in `report.json` (`runs`).\n",
+            "\nPreset `{}`: {} epochs at most (patience {}), batch {} windows, {} training windows per epoch, {} validation windows, Adam lr {}{}, clipping at global norm {}, rotation augmentation {}, scheduled sampling {}; seed {}. Every run's full config, data digest and weights digest are in `report.json` (`runs`).\n",
             c.preset.name(),
             c.epochs,
             c.patience,
@@ -208,6 +208,9 @@ fn runs_table(r: &RunReport) -> String {
                 .map(|w| w.to_string())
                 .unwrap_or_else(|| "all".into()),
             c.lr,
+            c.lr_decay_to
+                .map(|f| format!(" decaying by a cosine to {f} × lr over the run"))
+                .unwrap_or_default(),
             c.clip_global_norm,
             c.rotate,
             c.feed_predicted,

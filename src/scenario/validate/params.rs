@@ -145,7 +145,17 @@ pub fn social_force(c: &mut Ctx, s: &ScenarioSpec) -> SocialForce {
             |x| (0.5..=60.0).contains(&x),
             "a time in seconds, 0.5 ≤ τ ≤ 60",
         ),
-        wander_turns: f.wander_turns.unwrap_or(d.wander_turns),
+        wander_turns: {
+            let turns = f.wander_turns.unwrap_or(d.wander_turns);
+            if turns && f.wander_deg.unwrap_or(d.wander_deg) == 0.0 {
+                c.push(
+                    "social_force.wander_turns",
+                    turns,
+                    "false unless social_force.wander_deg > 0 (the turns' spread)",
+                );
+            }
+            turns
+        },
     }
 }
 

@@ -10,10 +10,11 @@ use crate::sim::forces::V2;
 
 impl Simulation<'_> {
     /// Advances every walker's drift by one step, in agent order (deterministic), and sets the
-    /// offset its steering reads. Standing agents keep 0 (they hold a spot). Each walker has
-    /// its own drift, companions too: at 6° they drift apart by up to about 0.8 m in 4 s, which
-    /// the cohesion term pulls back (a drift shared by a group moved hotel's calibration to a
-    /// 6° drift and its CVM error to +24 % of the real one; not shipped, see the README).
+    /// offset its steering reads. Standing agents keep 0 (they hold a spot). With the smooth
+    /// drift each walker has its own, companions too: at 6° they drift apart by up to about
+    /// 0.8 m in 4 s, which the cohesion term pulls back (a drift shared by a group moved
+    /// hotel's calibration to a 6° drift and its CVM error to +24 % of the real one; not
+    /// shipped, see the README). By turns a group shares its draws (below).
     pub(super) fn advance_wander(&mut self) {
         let Some(st) = self.wander_step else {
             return;
