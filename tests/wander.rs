@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crowdbench::data::stats::crowd_stats;
+use crowdbench::data::stats::{Summary, crowd_stats};
 use crowdbench::scenario::parse_scenario;
 use crowdbench::sim::{SimOutput, simulate};
 
@@ -19,6 +19,15 @@ fn square(social_force: &str) -> String {
     )
 }
 
+/// The summary of the crowd statistic `name` of a run's recording.
+fn stat(o: &SimOutput, name: &str) -> Summary {
+    crowd_stats(std::slice::from_ref(&o.recording))
+        .get(name)
+        .unwrap()
+        .summary
+        .clone()
+}
+
 fn run(social_force: &str) -> SimOutput {
     let sc = parse_scenario(Path::new("square.json"), square(social_force).as_bytes())
         .unwrap_or_else(|e| panic!("{e}"));
@@ -29,13 +38,6 @@ fn run(social_force: &str) -> SimOutput {
 fn wandering_bends_paths_smoothly_and_everyone_arrives() {
     let straight = run("");
     let wander = run(r#""wander_deg": 15"#);
-    let stat = |o: &SimOutput, name: &str| {
-        crowd_stats(std::slice::from_ref(&o.recording))
-            .get(name)
-            .unwrap()
-            .summary
-            .clone()
-    };
     let (s0, s1) = (
         stat(&straight, "straightness_8s"),
         stat(&wander, "straightness_8s"),
@@ -75,13 +77,6 @@ fn wandering_by_turns_runs_straight_between_turns() {
     let smooth = run(r#""wander_deg": 15, "wander_tau_s": 8"#);
     let turns = run(r#""wander_deg": 15, "wander_tau_s": 8, "wander_turns": true"#);
     let straight = run("");
-    let stat = |o: &SimOutput, name: &str| {
-        crowd_stats(std::slice::from_ref(&o.recording))
-            .get(name)
-            .unwrap()
-            .summary
-            .clone()
-    };
     let (ts, tt, t0) = (
         stat(&smooth, "turn_deg"),
         stat(&turns, "turn_deg"),
@@ -128,12 +123,7 @@ fn companions_walk_straight_between_turns() {
             "{:?}",
             o.stats
         );
-        crowd_stats(std::slice::from_ref(&o.recording))
-            .get("turn_deg")
-            .unwrap()
-            .summary
-            .p50
-            .unwrap()
+        stat(&o, "turn_deg").p50.unwrap()
     };
     let (smooth, turns) = (median_turn(false), median_turn(true));
     println!("pairs' median turn per step: smooth {smooth}°, by turns {turns}°");

@@ -28,12 +28,12 @@
 //! **avoidances** ([`avoidance`]: the elliptical repulsion, or a weak one with anticipation),
 //! and the one whose walking motion (turning, acceleration, straightness, spacing) is closer to
 //! the real recording is written; then a **drift** of the walking direction ([`wander`]:
-//! smooth, or by turns) is tried at a few spreads: of those that keep the median turn per step in every
-//! neighbour band within 1° of the real one (or no further off than straight walkers), the
-//! closest, refitted, is kept if its motion is closer still; last, if the crowd's count of
-//! people varies less than the real one, scene-wide **arrival waves** ([`waves`]) are tried at
-//! a few spreads and the closest in motion and people per frame is kept if closer than steady
-//! rates (the search itself: [`search`]).
+//! smooth, or by turns) is tried at a few spreads: of those that keep the median turn per step
+//! in every neighbour band within 1° of the real one (or no further off than straight
+//! walkers), the closest, refitted, is kept if its motion is closer still; last, if the crowd's
+//! count of people varies less than the real one, scene-wide **arrival waves** ([`waves`])
+//! are tried at a few spreads and the closest in motion and people per frame is kept if
+//! closer than steady rates (the search itself: [`search`]).
 //! Nothing is tuned on a train/val/test split: calibration reads the whole recording of the
 //! scene, which is what `bench stats` compares against.
 

@@ -282,8 +282,8 @@ pub struct SocialForceSpec {
     /// Wandering by turns: each walker holds a heading and walks straight along it, re-aiming
     /// at random times (on average every `wander_tau_s`) at its route's direction turned by a
     /// draw of spread `wander_deg`, or at once when the held heading is more than 45° off its
-    /// route; a walking group re-aims together. Needs `wander_deg` > 0. Paths run straight and turn now and then instead of
-    /// bending at every step (`sim::wander`) [false].
+    /// route; a walking group re-aims together. Needs `wander_deg` > 0. Paths run straight and
+    /// turn now and then instead of bending at every step (`sim::wander`) [false].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wander_turns: Option<bool>,
 }

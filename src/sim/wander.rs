@@ -23,8 +23,7 @@
 //! probability 1 − a (so on average every τ), or when the held heading has come more than
 //! [`REAIM_DEG`] off the field's direction (a corner, an obstacle, the goal passed), it re-aims:
 //! the field's direction turned by a draw from N(0, `wander_deg`), clamped at ±[`REAIM_DEG`].
-//! Why: real walkers mostly go
-//! straight and turn now and then. On zara2 the real median turn per 0.4 s step is 0.4° (mean
+//! Why: real walkers mostly go straight and turn now and then. On zara2 the real median turn per 0.4 s step is 0.4° (mean
 //! 2.7°) and the straightness over 8 s 0.988, against 0.8° and 0.996 for zara_like: synthetic
 //! walkers turn more per step and less over seconds. An offset held from the field's direction
 //! does not give straight legs: the field's waypoint is a few metres ahead, so a walker off its
@@ -85,7 +84,6 @@ impl WanderStep {
     /// The drift by turns (module doc): a held heading, re-aimed on average every `tau_s`.
     pub fn turns(dt_s: f64, tau_s: f64, sd_deg: f64) -> WanderStep {
         WanderStep {
-            norm: 1.0,
             turns: true,
             ..WanderStep::new(dt_s, tau_s, sd_deg)
         }
@@ -102,14 +100,9 @@ impl WanderStep {
     pub fn turn(&self, w: Option<Wander>, field_rad: f64, z: f64, u: f64) -> Wander {
         // Aims are clamped at the re-aim limit: an aim past it would be held for one step only.
         let max = REAIM_DEG.to_radians();
-        let aim = || field_rad + (self.sd_rad * z).clamp(-max, max);
         let held = match w {
-            Some(w)
-                if u >= 1.0 - self.a && wrap(w.x1 - field_rad).abs() <= REAIM_DEG.to_radians() =>
-            {
-                w.x1
-            }
-            _ => aim(),
+            Some(w) if u >= 1.0 - self.a && wrap(w.x1 - field_rad).abs() <= max => w.x1,
+            _ => field_rad + (self.sd_rad * z).clamp(-max, max),
         };
         Wander { x1: held, x2: 0.0 }
     }

@@ -180,9 +180,10 @@ impl<'a> Simulation<'a> {
             wander_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x0000_7761_6e64_6572),
             wander_step: (sc.social_force.wander_deg > 0.0).then(|| {
                 let f = &sc.social_force;
-                let new = match f.wander_turns {
-                    true => WanderStep::turns,
-                    false => WanderStep::new,
+                let new = if f.wander_turns {
+                    WanderStep::turns
+                } else {
+                    WanderStep::new
                 };
                 new(sc.timing.dt_s, f.wander_tau_s, f.wander_deg)
             }),
