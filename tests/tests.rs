@@ -20,6 +20,7 @@ mod model;
 mod model_util;
 mod run;
 mod run_dir;
+mod sampling;
 mod scenario;
 mod sim;
 mod stats;

@@ -12,6 +12,7 @@ use serde_json::json;
 use crate::data::{Dataset, Part, WindowPrediction, WindowSet};
 use crate::eval::{MetricConfig, ScoreRow, average_row, trajnet::trajnet_ndjson};
 use crate::model::ModelName;
+use crate::model::predict::Sampling;
 use crate::pipeline::{EvalSettings, Predictor, evaluate};
 use crate::report::rules::{metric_rules, rules_text, sampling_rules};
 use crate::train::Preset;
@@ -42,6 +43,10 @@ pub struct EvalArgs {
     /// Seed of the sampled rollouts of a learned model.
     #[arg(long, default_value_t = 0)]
     pub sample_seed: u64,
+    /// How the sampled rollouts are drawn [default: the preset's; see the README, "Sampled
+    /// rollouts"].
+    #[arg(long, value_enum)]
+    pub sampling: Option<Sampling>,
     /// Write the result as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -118,7 +123,10 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         ..MetricConfig::default()
     };
     let preset = predictor.preset().unwrap_or(Preset::Default);
-    let settings = EvalSettings::for_preset(preset, a.sample_seed);
+    let mut settings = EvalSettings::for_preset(preset, a.sample_seed);
+    if let Some(s) = a.sampling {
+        settings.sampling = s;
+    }
     let mut sets = Vec::new();
     for scene in &scenes {
         let set = WindowSet::load(&ds, scene, a.split, &cfg.protocol)?;

@@ -10,6 +10,7 @@ use clap::Args;
 
 use crate::data::Dataset;
 use crate::model::ModelName;
+use crate::model::predict::Sampling;
 use crate::pipeline::progress::Progress;
 use crate::pipeline::table::{TableRequest, ordered, table};
 use crate::pipeline::{EvalSettings, estimate};
@@ -46,6 +47,10 @@ pub struct TableArgs {
     /// Seed of the sampled rollouts.
     #[arg(long, default_value_t = 0)]
     pub sample_seed: u64,
+    /// How the sampled rollouts are drawn [default: the preset's; see the README, "Sampled
+    /// rollouts"].
+    #[arg(long, value_enum)]
+    pub sampling: Option<Sampling>,
     /// (model, scene) jobs run side by side (0: the machine's available parallelism). burn's CPU
     /// backend computes on one thread, so on 2 cores two jobs at once halve the time; the
     /// numbers do not depend on it.
@@ -84,7 +89,10 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| default_out(&ds, &a, &scenes));
     // Before hours of work: the output must be writable and not somebody else's directory.
     check_output(&out, "table.json")?;
-    let settings = EvalSettings::for_preset(a.preset, a.sample_seed);
+    let mut settings = EvalSettings::for_preset(a.preset, a.sample_seed);
+    if let Some(s) = a.sampling {
+        settings.sampling = s;
+    }
     let req = TableRequest {
         dataset: ds.clone(),
         scenes: scenes.clone(),

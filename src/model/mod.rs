@@ -13,6 +13,7 @@ pub mod interaction;
 pub mod lstm;
 pub mod param_ids;
 pub mod predict;
+pub mod sampling;
 
 pub use forecaster::{Aggregator, Forecaster, ForecasterConfig, Head};
 

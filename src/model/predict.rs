@@ -13,6 +13,9 @@
 //!   Under scheduled sampling (`feed_predicted` 1) this is exactly what training saw: there the
 //!   fed displacement is the model's own mean.
 //!
+//! How the samples are drawn is [`Sampling`]: step by step as above (the paper's), or around
+//! the mean rollout, for models trained on their own mean predictions.
+//!
 //! Batches run side by side on worker threads ([`PredictConfig::threads`]).
 //!
 //! Only the observed positions enter the model; after that its own predictions do (relative
@@ -34,6 +37,8 @@ use crate::data::{Protocol, Recording, Window};
 use crate::eval::metrics::{ade, fde};
 use crate::geometry::Point;
 
+pub use super::sampling::{Sampling, around_mean};
+
 /// How to roll out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Feed {
@@ -46,6 +51,8 @@ pub enum Feed {
 pub struct PredictConfig {
     /// Sampled rollouts per agent (0: deterministic only).
     pub samples: usize,
+    /// How they are drawn.
+    pub sampling: Sampling,
     /// How many of them form the best-of-K set.
     pub best_of: usize,
     pub seed: u64,
@@ -62,6 +69,7 @@ impl Default for PredictConfig {
     fn default() -> Self {
         PredictConfig {
             samples: 30,
+            sampling: Sampling::Sequential,
             best_of: 20,
             seed: 0,
             batch_size: 64,
@@ -149,8 +157,15 @@ pub fn observe(
     })
 }
 
-/// Continues `obs` (the observed state of `windows`) for the `pred` frames:
-/// `[window][agent][pred]` positions.
+/// A rollout: `[window][agent][step]` positions, and the Gaussian (μx, μy, σx, σy, ρ) the
+/// model predicted for each step's displacement (μ measured from the previous position).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rollout {
+    pub positions: Vec<Vec<Vec<Point>>>,
+    pub gaussians: Vec<Vec<Vec<[f64; 5]>>>,
+}
+
+/// Continues `obs` (the observed state of `windows`) for the `pred` frames.
 #[allow(clippy::too_many_arguments)]
 pub fn continue_rollout(
     model: &Forecaster,
@@ -161,7 +176,7 @@ pub fn continue_rollout(
     feed: Feed,
     rng: &mut ChaCha8Rng,
     device: &Device,
-) -> Result<Vec<Vec<Vec<Point>>>, ModelError> {
+) -> Result<Rollout, ModelError> {
     let Observed {
         dims,
         pair_mask,
@@ -175,6 +190,10 @@ pub fn continue_rollout(
         .map(|w| w.positions.iter().map(|p| p[last]).collect())
         .collect();
     let mut result: Vec<Vec<Vec<Point>>> = windows
+        .iter()
+        .map(|w| vec![Vec::with_capacity(protocol.pred); w.agents()])
+        .collect();
+    let mut gaussians: Vec<Vec<Vec<[f64; 5]>>> = windows
         .iter()
         .map(|w| vec![Vec::with_capacity(protocol.pred); w.agents()])
         .collect();
@@ -195,6 +214,7 @@ pub fn continue_rollout(
                 let [mx, my, sx, sy, rho] = gaussian_params(&v[r..r + 5]);
                 let [fx, fy] = origin_fix[bi][i];
                 let (mx, my) = (mx + fx, my + fy);
+                gaussians[bi][i].push([mx, my, sx, sy, rho]);
                 let d = match feed {
                     Feed::Mean => [mx, my],
                     Feed::Sample => {
@@ -222,7 +242,10 @@ pub fn continue_rollout(
         }
         cur = next;
     }
-    Ok(result)
+    Ok(Rollout {
+        positions: result,
+        gaussians,
+    })
 }
 
 /// Predictions of every window plus the paper-protocol sums.
@@ -306,7 +329,8 @@ pub fn predict(
             let Some(obs) = observe(model, cfg, &group, protocol, device) else {
                 return Ok(None);
             };
-            let sampled_obs = (pc.samples > 0).then(|| obs.replicate(pc.samples));
+            let sequential = pc.samples > 0 && pc.sampling == Sampling::Sequential;
+            let sampled_obs = sequential.then(|| obs.replicate(pc.samples));
             let mean = continue_rollout(
                 model,
                 cfg,
@@ -318,24 +342,28 @@ pub fn predict(
                 device,
             )?;
             let sampled = match sampled_obs {
+                None if pc.samples > 0 => Some(around_mean(&mean, pc.samples, &mut rng)),
                 Some(sobs) => {
                     let rep: Vec<GraphWindow<'_>> = (0..pc.samples)
                         .flat_map(|_| group.iter().cloned())
                         .collect();
-                    Some(continue_rollout(
-                        model,
-                        cfg,
-                        &rep,
-                        sobs,
-                        protocol,
-                        Feed::Sample,
-                        &mut rng,
-                        device,
-                    )?)
+                    Some(
+                        continue_rollout(
+                            model,
+                            cfg,
+                            &rep,
+                            sobs,
+                            protocol,
+                            Feed::Sample,
+                            &mut rng,
+                            device,
+                        )?
+                        .positions,
+                    )
                 }
                 None => None,
             };
-            Ok(Some((mean, sampled)))
+            Ok(Some((mean.positions, sampled)))
         },
     )?;
     let mut out: Vec<Option<WindowPrediction>> = vec![None; gws.len()];

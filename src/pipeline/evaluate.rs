@@ -8,6 +8,7 @@ use super::{PipelineError, Predictor};
 use crate::data::WindowSet;
 use crate::eval::{MetricConfig, ScoreRow, score};
 use crate::geometry::Point;
+use crate::model::predict::Sampling;
 use crate::train::Preset;
 
 /// Sampled rollouts per agent for the paper's protocol, and the best-of-K set.
@@ -29,6 +30,10 @@ pub struct EvalSettings {
     pub max_pairs: Option<usize>,
     /// Seed of the sampled rollouts.
     pub seed: u64,
+    /// How the samples are drawn (absent when the paper's, so that the cache keys of earlier
+    /// evaluations stay the same).
+    #[serde(default, skip_serializing_if = "Sampling::is_sequential")]
+    pub sampling: Sampling,
 }
 
 impl EvalSettings {
@@ -36,6 +41,12 @@ impl EvalSettings {
     /// `quick` (a smoke test): 10 samples, best-of-10, at most 120 windows and about 20 000
     /// agent pairs per test set, so that it evaluates in seconds even on a dense crowd (univ: 947
     /// windows of 25.7 agents on average); its rows are marked `quick` wherever shown.
+    ///
+    /// The samples are drawn the way the preset trains: `paper` and `quick` teacher-force, so
+    /// their Gaussians are those of the next step given the past and are sampled step by step
+    /// (the paper's); `default` trains on its own mean rollout (scheduled sampling, P = 1), so
+    /// its Gaussians are the spread of the rollout's error at each step and are sampled around
+    /// the mean rollout (chosen on the validation parts; README, "Sampled rollouts").
     pub fn for_preset(preset: Preset, seed: u64) -> EvalSettings {
         match preset {
             Preset::Paper | Preset::Default => EvalSettings {
@@ -44,6 +55,11 @@ impl EvalSettings {
                 max_windows: None,
                 max_pairs: None,
                 seed,
+                sampling: if preset == Preset::Default {
+                    Sampling::AroundMean
+                } else {
+                    Sampling::Sequential
+                },
             },
             Preset::Quick => EvalSettings {
                 samples: 10,
@@ -51,6 +67,7 @@ impl EvalSettings {
                 max_windows: Some(120),
                 max_pairs: Some(20_000),
                 seed,
+                sampling: Sampling::Sequential,
             },
         }
     }
@@ -58,8 +75,12 @@ impl EvalSettings {
     /// The settings in words, for the output.
     pub fn describe(&self) -> String {
         format!(
-            "{} sampled rollouts per agent (paper protocol: their mean), best-of-{}, {}, sample seed {}",
+            "{} sampled rollouts per agent ({}; paper protocol: their mean), best-of-{}, {}, sample seed {}",
             self.samples,
+            match self.sampling {
+                Sampling::Sequential => "each step's sample fed back",
+                Sampling::AroundMean => "drawn around the mean rollout",
+            },
             self.best_of,
             match (self.max_windows, self.max_pairs) {
                 (Some(k), Some(p)) => format!(

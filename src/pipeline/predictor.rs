@@ -173,6 +173,7 @@ impl Predictor {
                 let device = backend::device();
                 let pc = PredictConfig {
                     samples: settings.samples,
+                    sampling: settings.sampling,
                     best_of: settings.best_of,
                     seed: settings.seed,
                     threads,

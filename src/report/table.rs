@@ -82,13 +82,17 @@ impl TableReport {
         type Pick = fn(&ScoreRow) -> (Option<f64>, Option<f64>);
         let samples = self.sampling["settings"]["samples"].as_u64().unwrap_or(0);
         let best_of = self.sampling["settings"]["best_of"].as_u64().unwrap_or(0);
+        let drawn = match self.sampling["settings"]["sampling"].as_str() {
+            Some("around_mean") => "drawn around the mean rollout",
+            _ => "each step's sample fed back",
+        };
         let protocols: [(String, Pick); 3] = [
             ("Deterministic (the mean fed back)".into(), |r| {
                 (r.ade_m, r.fde_m)
             }),
             (
                 format!(
-                    "Paper protocol (mean over {samples} sampled rollouts; baselines: deterministic)"
+                    "Paper protocol (mean over {samples} sampled rollouts, {drawn}; baselines: deterministic)"
                 ),
                 |r| r.paper_or_deterministic(),
             ),

@@ -12,7 +12,7 @@ pub enum Preset {
     Paper,
     /// Sized for the five-scene table for `hh` and `hho` on 2 CPU cores (see the README figures):
     /// small models, 4 epochs × 1200 windows, scheduled sampling, the learning rate decaying to
-    /// a tenth, 2 shards.
+    /// a tenth, 2 shards; its sampled rollouts are drawn around the mean rollout.
     Default,
     /// A minute or two: tests and CI.
     Quick,

@@ -40,8 +40,12 @@ fn metrics_table(r: &RunReport, side: Side) -> String {
     let k = r.rules["sampling"]["settings"]["best_of"]
         .as_u64()
         .unwrap_or(0);
+    let drawn = match r.rules["sampling"]["settings"]["sampling"].as_str() {
+        Some("around_mean") => ", around the mean rollout",
+        _ => "",
+    };
     let mut s = format!(
-        "| model | trained on | ADE/FDE m | paper protocol ({samples} samples) | best-of-{k} | NLL | Col-I % | Col-II % | Obst % |\n|---|---|---|---|---|---|---|---|---|\n"
+        "| model | trained on | ADE/FDE m | paper protocol ({samples} samples{drawn}) | best-of-{k} | NLL | Col-I % | Col-II % | Obst % |\n|---|---|---|---|---|---|---|---|---|\n"
     );
     for (t, row) in &rows {
         s += &format!(
