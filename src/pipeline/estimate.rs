@@ -3,6 +3,7 @@
 //! busier machine takes longer; cached stages take seconds.
 
 use super::cache::EvalCache;
+use super::evaluate::EvalSettings;
 use super::job::{finished_run, locate, run_dir};
 use super::predictor::Predictor;
 use super::table::TableRequest;
@@ -10,6 +11,7 @@ use super::{During, PipelineError};
 use crate::data::{Part, WindowSet};
 use crate::eval::MetricConfig;
 use crate::model::ModelName;
+use crate::model::predict::Sampling;
 use crate::train::checkpoint::data_digest;
 use crate::train::{Preset, TrainConfig};
 
@@ -73,17 +75,22 @@ pub fn train_s(cfg: &TrainConfig, crowd: &TrainCrowd) -> f64 {
     cfg.epochs as f64 * (per_epoch as f64 * per_window + val) + 2.0
 }
 
-/// Seconds to evaluate a learned model on `set` with `samples` rollouts, one thread: the
-/// rollouts cost about the padded agent pairs times the rollouts. The coefficients were fitted
+/// Seconds to evaluate a learned model on `set` under `settings`, one thread: the rollouts
+/// cost about the padded agent pairs times the rollouts (the mean rollout, the teacher-forced
+/// NLL pass, and the sampled ones when they are drawn step by step; samples drawn around the
+/// mean rollout cost next to nothing). The coefficients were fitted
 /// at full speed (univ's 947 windows at 30 samples took 532–650 s on 2026-12-12) and are scaled
 /// by [`SLOW_DAY`] to the 2026-12-17 table the training rates come from (univ: hh 2327 s, hho
 /// 2511 s, S-RNN 3303 s, Social Attention 3368 s, the CV-origin heads 1478–1712 s).
-pub fn eval_s(set: &WindowSet, samples: usize, learned: bool) -> f64 {
+pub fn eval_s(set: &WindowSet, settings: &EvalSettings, learned: bool) -> f64 {
     if !learned {
         return 0.05 + set.agents() as f64 * 2e-5;
     }
     let pairs: usize = set.windows.iter().map(|w| w.agents.len().pow(2)).sum();
-    let rollouts = (samples + 2) as f64;
+    let rollouts = match settings.sampling {
+        Sampling::Sequential => settings.samples + 2,
+        Sampling::AroundMean => 2,
+    } as f64;
     SLOW_DAY * (1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3)
 }
 
@@ -150,7 +157,7 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
             });
             if !cached {
                 to_eval += 1;
-                total += eval_s(&set, req.settings.samples, m.is_learned());
+                total += eval_s(&set, &req.settings, m.is_learned());
             }
         }
     }

@@ -486,7 +486,7 @@ fn estimate_line(
                 && p.is_some_and(|p| cache.exists(&EvalCache::key(&p.digest(), s, cfg, settings)));
             if !hit {
                 to_eval += 1;
-                *total += estimate::eval_s(s, settings.samples, learned);
+                *total += estimate::eval_s(s, settings, learned);
             }
         }
     };
