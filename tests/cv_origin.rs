@@ -7,7 +7,7 @@ use crowdbench::model::predict::{PredictConfig, predict};
 use crowdbench::model::{ForecasterConfig, Head, ModelName, backend, predict_baseline};
 use crowdbench::train::{Preset, TrainConfig, TrainOptions, train};
 
-use crate::model_util::synthetic_recording;
+use crate::model_util::{sample_spread_by_step, synthetic_recording, untrained_predictions};
 use crate::train::{data, tiny_config};
 
 /// The largest distance between a freshly initialised `model`'s mean rollout and CVM's, over
@@ -104,34 +104,17 @@ fn a_cv_origin_model_trains_and_its_run_loads() {
 /// Per step `k`, the mean over every agent and sample of the squared distance between a sampled
 /// rollout of a freshly initialised `model` and CVM.
 fn sampled_spread_by_step(model: ModelName) -> Vec<f64> {
-    let dev = backend::device();
-    let p = Protocol::default();
-    let recs = vec![synthetic_recording("cv", 8, 40, 5)];
-    let windows = windows_of(&recs, &p);
-    let cfg = TrainConfig::preset(Preset::Quick, model).expect("learned");
-    let fm = cfg.forecaster.init(&dev);
     let pc = PredictConfig {
         samples: 20,
         best_of: 20,
         threads: 1,
         ..PredictConfig::default()
     };
-    let learned = predict(&fm, &cfg.forecaster, &recs, &windows, &p, &pc, &dev).expect("predict");
+    let (learned, recs, windows) = untrained_predictions(model, &pc);
+    let p = Protocol::default();
     let cvm = predict_baseline(ModelName::Cvm, &recs, &windows, &p).expect("cvm");
-    let mut sum = vec![0.0; p.pred];
-    let mut count = 0usize;
-    for (l, c) in learned.windows.iter().zip(&cvm) {
-        let samples = l.samples.as_ref().expect("samples");
-        for (agent, ca) in samples.iter().zip(&c.mean) {
-            for s in agent {
-                for (k, (x, y)) in s.iter().zip(ca).enumerate() {
-                    sum[k] += (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2);
-                }
-                count += 1;
-            }
-        }
-    }
-    sum.iter().map(|s| s / count as f64).collect()
+    let reference: Vec<_> = cvm.into_iter().map(|c| c.mean).collect();
+    sample_spread_by_step(&learned.windows, &reference)
 }
 
 #[test]

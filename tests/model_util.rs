@@ -1,7 +1,12 @@
 //! Helpers of the model and train tests: hand-made recordings and windows.
 
-use crowdbench::data::{AgentTrack, Recording, Row, Window};
+use crowdbench::data::{
+    AgentTrack, Protocol, Recording, Row, Window, WindowPrediction, windows_of,
+};
 use crowdbench::geometry::{Geometry, Obstacle, ObstacleKind, Point};
+use crowdbench::model::predict::{PredictConfig, Predictions, predict};
+use crowdbench::model::{ModelName, backend};
+use crowdbench::train::{Preset, TrainConfig};
 
 /// A disc obstacle.
 pub fn disc(center: Point, radius_m: f64) -> Obstacle {
@@ -70,4 +75,41 @@ pub fn synthetic_recording(name: &str, peds: usize, frames: i64, seed: u64) -> R
     r.provenance.sha256 = format!("synthetic-{name}-{seed}");
     r.obstacles = vec![disc([6.0, 5.0], 0.5)];
     r
+}
+
+/// Per predicted step, the mean over every agent and sample of the squared distance between a
+/// sampled rollout and `reference` (`[window][agent][step]`, e.g. the mean rollout or CVM's).
+pub fn sample_spread_by_step(
+    preds: &[WindowPrediction],
+    reference: &[Vec<Vec<Point>>],
+) -> Vec<f64> {
+    let mut sum = [0.0; 12];
+    let mut count = 0usize;
+    for (w, r) in preds.iter().zip(reference) {
+        for (agent, ra) in w.samples.as_ref().expect("samples").iter().zip(r) {
+            for s in agent {
+                for (k, (x, y)) in s.iter().zip(ra).enumerate() {
+                    sum[k] += (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2);
+                }
+                count += 1;
+            }
+        }
+    }
+    sum.iter().map(|s| s / count as f64).collect()
+}
+
+/// A freshly initialised `model` (the `quick` sizes) predicting a small synthetic scene (8
+/// walkers, 40 frames) under `pc`; also returns the recordings and windows, for references.
+pub fn untrained_predictions(
+    model: ModelName,
+    pc: &PredictConfig,
+) -> (Predictions, Vec<Recording>, Vec<Window>) {
+    let dev = backend::device();
+    let p = Protocol::default();
+    let recs = vec![synthetic_recording("cv", 8, 40, 5)];
+    let windows = windows_of(&recs, &p);
+    let cfg = TrainConfig::preset(Preset::Quick, model).expect("learned");
+    let fm = cfg.forecaster.init(&dev);
+    let out = predict(&fm, &cfg.forecaster, &recs, &windows, &p, pc, &dev).expect("predict");
+    (out, recs, windows)
 }

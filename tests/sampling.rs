@@ -2,21 +2,13 @@
 //! the same and the sampling noise is not integrated over the steps; both are deterministic in
 //! the seed; an unknown name is refused.
 
-use crowdbench::data::{Protocol, windows_of};
-use crowdbench::model::predict::{PredictConfig, Predictions, Sampling, predict};
-use crowdbench::model::{ModelName, backend};
-use crowdbench::train::{Preset, TrainConfig};
+use crowdbench::model::ModelName;
+use crowdbench::model::predict::{PredictConfig, Predictions, Sampling};
 
-use crate::model_util::synthetic_recording;
+use crate::model_util::{sample_spread_by_step, untrained_predictions};
 
 /// A freshly initialised `model`'s predictions of a small synthetic scene, 20 samples.
 fn predictions(model: ModelName, sampling: Sampling, seed: u64) -> Predictions {
-    let dev = backend::device();
-    let p = Protocol::default();
-    let recs = vec![synthetic_recording("s", 8, 40, 5)];
-    let windows = windows_of(&recs, &p);
-    let cfg = TrainConfig::preset(Preset::Quick, model).expect("learned");
-    let fm = cfg.forecaster.init(&dev);
     let pc = PredictConfig {
         samples: 20,
         best_of: 20,
@@ -25,24 +17,13 @@ fn predictions(model: ModelName, sampling: Sampling, seed: u64) -> Predictions {
         threads: 1,
         ..PredictConfig::default()
     };
-    predict(&fm, &cfg.forecaster, &recs, &windows, &p, &pc, &dev).expect("predict")
+    untrained_predictions(model, &pc).0
 }
 
 /// Per step, the mean squared distance of the samples from the mean rollout.
 fn spread_by_step(p: &Predictions) -> Vec<f64> {
-    let mut sum = [0.0; 12];
-    let mut count = 0usize;
-    for w in &p.windows {
-        for (agent, mean) in w.samples.as_ref().expect("samples").iter().zip(&w.mean) {
-            for s in agent {
-                for (k, (x, y)) in s.iter().zip(mean).enumerate() {
-                    sum[k] += (x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2);
-                }
-                count += 1;
-            }
-        }
-    }
-    sum.iter().map(|s| s / count as f64).collect()
+    let means: Vec<_> = p.windows.iter().map(|w| w.mean.clone()).collect();
+    sample_spread_by_step(&p.windows, &means)
 }
 
 #[test]
