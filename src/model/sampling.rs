@@ -42,13 +42,6 @@ pub enum Sampling {
 }
 
 impl Sampling {
-    pub fn name(&self) -> &'static str {
-        match self {
-            Sampling::Sequential => "sequential",
-            Sampling::AroundMean => "around_mean",
-        }
-    }
-
     /// Whether this is the paper's (left out of serialized settings, so that the cache keys of
     /// evaluations made before the choice existed stay the same).
     pub fn is_sequential(&self) -> bool {
@@ -57,8 +50,9 @@ impl Sampling {
 }
 
 /// `samples` rollouts around `mean` ([`Sampling::AroundMean`]), copy-major like
-/// [`Observed::replicate`] (rollout `c·B + b` is sample `c` of window `b`): sample `c` of an agent
-/// is its mean path plus `L_k·z` at step `k`, one standard-normal pair `z` per agent and sample.
+/// [`super::predict::Observed::replicate`] (rollout `c·B + b` is sample `c` of window `b`):
+/// sample `c` of an agent is its mean path plus `L_k·z` at step `k`, one standard-normal pair
+/// `z` per agent and sample.
 pub fn around_mean(mean: &Rollout, samples: usize, rng: &mut ChaCha8Rng) -> Vec<Vec<Vec<Point>>> {
     let mut out = Vec::with_capacity(samples * mean.positions.len());
     for _ in 0..samples {
