@@ -123,10 +123,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         ..MetricConfig::default()
     };
     let preset = predictor.preset().unwrap_or(Preset::Default);
-    let mut settings = EvalSettings::for_preset(preset, a.sample_seed);
-    if let Some(s) = a.sampling {
-        settings.sampling = s;
-    }
+    let settings = EvalSettings::for_preset(preset, a.sample_seed).with_sampling(a.sampling);
     let mut sets = Vec::new();
     for scene in &scenes {
         let set = WindowSet::load(&ds, scene, a.split, &cfg.protocol)?;

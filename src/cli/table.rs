@@ -89,10 +89,7 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| default_out(&ds, &a, &scenes));
     // Before hours of work: the output must be writable and not somebody else's directory.
     check_output(&out, "table.json")?;
-    let mut settings = EvalSettings::for_preset(a.preset, a.sample_seed);
-    if let Some(s) = a.sampling {
-        settings.sampling = s;
-    }
+    let settings = EvalSettings::for_preset(a.preset, a.sample_seed).with_sampling(a.sampling);
     let req = TableRequest {
         dataset: ds.clone(),
         scenes: scenes.clone(),

@@ -42,6 +42,20 @@ pub enum Sampling {
 }
 
 impl Sampling {
+    /// How the samples are drawn, in words (for the rules printed beside the results).
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Sampling::Sequential => "each step's sample fed back",
+            Sampling::AroundMean => "drawn around the mean rollout",
+        }
+    }
+
+    /// The sampling of serialized evaluation settings (`settings.sampling` in a report's
+    /// rules): absent, as the paper's is, or unreadable reads as the paper's.
+    pub fn of_settings(settings: &serde_json::Value) -> Sampling {
+        serde_json::from_value(settings["sampling"].clone()).unwrap_or_default()
+    }
+
     /// Whether this is the paper's (left out of serialized settings, so that the cache keys of
     /// evaluations made before the choice existed stay the same).
     pub fn is_sequential(&self) -> bool {

@@ -72,15 +72,21 @@ impl EvalSettings {
         }
     }
 
+    /// These settings with the samples drawn as `sampling` says, if it says (a command line's
+    /// `--sampling`).
+    pub fn with_sampling(mut self, sampling: Option<Sampling>) -> EvalSettings {
+        if let Some(s) = sampling {
+            self.sampling = s;
+        }
+        self
+    }
+
     /// The settings in words, for the output.
     pub fn describe(&self) -> String {
         format!(
             "{} sampled rollouts per agent ({}; paper protocol: their mean), best-of-{}, {}, sample seed {}",
             self.samples,
-            match self.sampling {
-                Sampling::Sequential => "each step's sample fed back",
-                Sampling::AroundMean => "drawn around the mean rollout",
-            },
+            self.sampling.describe(),
             self.best_of,
             match (self.max_windows, self.max_pairs) {
                 (Some(k), Some(p)) => format!(

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{fmt_opt, pair};
 use crate::eval::{CRITICAL_RULE, ScoreRow};
+use crate::model::predict::Sampling;
 use crate::train::TrainConfig;
 
 /// Time spent on one (model, scene) job.
@@ -82,10 +83,7 @@ impl TableReport {
         type Pick = fn(&ScoreRow) -> (Option<f64>, Option<f64>);
         let samples = self.sampling["settings"]["samples"].as_u64().unwrap_or(0);
         let best_of = self.sampling["settings"]["best_of"].as_u64().unwrap_or(0);
-        let drawn = match self.sampling["settings"]["sampling"].as_str() {
-            Some("around_mean") => "drawn around the mean rollout",
-            _ => "each step's sample fed back",
-        };
+        let drawn = Sampling::of_settings(&self.sampling["settings"]).describe();
         let protocols: [(String, Pick); 3] = [
             ("Deterministic (the mean fed back)".into(), |r| {
                 (r.ade_m, r.fde_m)

@@ -23,12 +23,12 @@
 //! probability 1 − a (so on average every τ), or when the held heading has come more than
 //! [`REAIM_DEG`] off the field's direction (a corner, an obstacle, the goal passed), it re-aims:
 //! the field's direction turned by a draw from N(0, `wander_deg`), clamped at ±[`REAIM_DEG`].
-//! Why: real walkers mostly go straight and turn now and then. On zara2 the real median turn per 0.4 s step is 0.4° (mean
-//! 2.7°) and the straightness over 8 s 0.988, against 0.8° and 0.996 for zara_like: synthetic
-//! walkers turn more per step and less over seconds. An offset held from the field's direction
-//! does not give straight legs: the field's waypoint is a few metres ahead, so a walker off its
-//! line sees the direction to it turn at every step (sd 10°, τ 4 s on zara_like: median turn
-//! per step 1.6°), as the smooth drift did. A re-aim takes the steering's relaxation time
+//! Why: real walkers mostly go straight and turn now and then. On zara2 the real median turn
+//! per 0.4 s step is 0.4° (mean 2.7°) and the straightness over 8 s 0.988, against 0.8° and
+//! 0.996 for zara_like: synthetic walkers turn more per step and less over seconds. An offset
+//! held from the field's direction does not give straight legs: the field's waypoint is a few
+//! metres ahead, so a walker off its line sees the direction to it turn at every step (sd 10°,
+//! τ 4 s on zara_like: median turn per step 1.6°), as the smooth drift did. A re-aim takes the steering's relaxation time
 //! (about a second).
 
 use super::forces::V2;

@@ -2,6 +2,7 @@
 
 use super::{RunReport, Side};
 use crate::eval::{CRITICAL_RULE, ScoreRow};
+use crate::model::predict::Sampling;
 use crate::report::{fmt_opt, pair};
 
 fn side_title(side: Side) -> &'static str {
@@ -40,9 +41,9 @@ fn metrics_table(r: &RunReport, side: Side) -> String {
     let k = r.rules["sampling"]["settings"]["best_of"]
         .as_u64()
         .unwrap_or(0);
-    let drawn = match r.rules["sampling"]["settings"]["sampling"].as_str() {
-        Some("around_mean") => ", around the mean rollout",
-        _ => "",
+    let drawn = match Sampling::of_settings(&r.rules["sampling"]["settings"]) {
+        Sampling::AroundMean => ", around the mean rollout",
+        Sampling::Sequential => "",
     };
     let mut s = format!(
         "| model | trained on | ADE/FDE m | paper protocol ({samples} samples{drawn}) | best-of-{k} | NLL | Col-I % | Col-II % | Obst % |\n|---|---|---|---|---|---|---|---|---|\n"
