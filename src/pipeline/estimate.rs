@@ -17,18 +17,23 @@ use crate::train::{Preset, TrainConfig};
 
 /// Seconds per training window of one run while another runs beside it, at `default`: a fixed
 /// part (the 20 steps of per-op overhead) plus a part per squared node count (the pairwise
-/// edges). Least-squares fits to the `bench table` timings of 2026-12-17 (4 epochs × 1200
-/// windows on each of the five leave-one-out splits, 2 jobs side by side, 2 shards each), on
-/// the development machine while it ran about 3× slower than on 2026-12-12 (`bench simulate
-/// scenarios/stress/plaza_n200.json`: 0.29–0.42 M agent-steps/s against 1.32 M); on a machine
-/// at full speed the estimate is high. Per window, S-RNN's edge RNNs grow fastest with the
-/// crowd: its univ split (mean nodes² 155) trained at 0.028 s a window, zara2's (1363) at 0.20.
+/// edges). Least-squares fits (of the whole runs' seconds, validation included) to the
+/// trainings of the five leave-one-out splits (4 epochs × 1200 windows, 2 shards) on
+/// 2026-12-17, at the development machine's usual speed: H-H and H-H-O from the hh + hho table
+/// from empty runs (2 jobs side by side, one thread each; eth, hotel, zara1, zara2, univ: H-H
+/// 235.5, 257.6, 268.9, 281.2, 63.7 s, fitted 238–289 and 67 s; H-H-O 269.7–330.5 and 83.3 s,
+/// fitted 275–332 and 85 s), S-RNN and Social Attention from the eight-model table's runs (one
+/// after another on two threads, which took about as long as a run beside another on one:
+/// H-H there 228.2–276.9 s; S-RNN 174.3–312.9 and 56.5 s, Social Attention 358.9–505.9 and
+/// 40.5 s, both far from a line: ±25 %). The previous fit, to the slow hours of the same day
+/// (the machine ran about 3× slower), gave estimates 2–2.5× these (`bench run` said 16 min for a
+/// run of 6 min 46 s).
 fn s_per_window(model: ModelName, preset: Preset, mean_nodes_sq: f64) -> f64 {
     let (fixed, per_node_sq) = match model {
-        ModelName::Srnn => (0.0057, 1.44e-4),
-        ModelName::SocialAttention => (0.0127, 1.57e-4),
-        ModelName::Hh | ModelName::HhCv => (0.0528, 4.33e-5),
-        _ => (0.0630, 5.95e-5),
+        ModelName::Srnn => (0.0080, 3.1e-5),
+        ModelName::SocialAttention => (0.0, 7.0e-5),
+        ModelName::Hh | ModelName::HhCv => (0.0060, 3.82e-5),
+        _ => (0.0091, 4.26e-5),
     };
     let s = fixed + per_node_sq * mean_nodes_sq;
     match preset {
@@ -80,8 +85,10 @@ pub fn train_s(cfg: &TrainConfig, crowd: &TrainCrowd) -> f64 {
 /// NLL pass, and the sampled ones when they are drawn step by step; samples drawn around the
 /// mean rollout cost next to nothing). The coefficients were fitted
 /// at full speed (univ's 947 windows at 30 samples took 532–650 s on 2026-12-12) and are scaled
-/// by [`SLOW_DAY`] to the 2026-12-17 table the training rates come from (univ: hh 2327 s, hho
-/// 2511 s, S-RNN 3303 s, Social Attention 3368 s, the CV-origin heads 1478–1712 s).
+/// by [`SLOW_DAY`] to the slow day of 2026-12-17 (univ: hh 2327 s, hho 2511 s, S-RNN 3303 s,
+/// Social Attention 3368 s, the CV-origin heads 1478–1712 s). Checked on the eight-model
+/// table of the same day's usual speed (samples drawn around the mean): univ's evaluations
+/// took 95–167 s, estimated 170 s; zara2's 921 windows are estimated at 28 s.
 pub fn eval_s(set: &WindowSet, settings: &EvalSettings, learned: bool) -> f64 {
     if !learned {
         return 0.05 + set.agents() as f64 * 2e-5;
@@ -94,10 +101,10 @@ pub fn eval_s(set: &WindowSet, settings: &EvalSettings, learned: bool) -> f64 {
     SLOW_DAY * (1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3)
 }
 
-/// About how much longer a learned evaluation took on 2026-12-17, the day the training rates
-/// were measured, than at the 2026-12-12 rate (univ: 3.6–6.3× for the learned models, 2.3–3.2×
-/// for the CV-origin heads, with other jobs beside them; 4 is a round middle), so that an
-/// estimate's learned halves are of the same machine. The baselines' evaluations take seconds
+/// About how much longer a learned evaluation took on the slow day of 2026-12-17 than at the
+/// 2026-12-12 rate (univ: 3.6–6.3× for the learned models, 2.3–3.2× for the CV-origin heads,
+/// with other jobs beside them; 4 is a round middle). Kept: the around-the-mean evaluations of
+/// the usual speed land within it (see [`eval_s`]). The baselines' evaluations take seconds
 /// and are not scaled.
 const SLOW_DAY: f64 = 4.0;
 
@@ -162,7 +169,7 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
         }
     }
     Ok(format!(
-        "estimated time: about {} on {} core{} ({to_train} training run{} and {to_eval} of {} evaluations to do; rates of the 2-core development machine on 2026-12-17, when it ran about 3× slower than usual)",
+        "estimated time: about {} on {} core{} ({to_train} training run{} and {to_eval} of {} evaluations to do; rates of the 2-core development machine on 2026-12-17; a slower or busier machine takes longer)",
         human(total / workers),
         workers,
         if workers > 1.0 { "s" } else { "" },
@@ -179,18 +186,18 @@ mod tests {
     fn a_training_split_of_denser_windows_is_estimated_slower() {
         let srnn = TrainConfig::preset(Preset::Default, ModelName::Srnn).unwrap();
         let hho = TrainConfig::preset(Preset::Default, ModelName::Hho).unwrap();
-        // univ's split against zara2's (mean nodes² 155 and 1363, 2026-12-17): S-RNN's edge
-        // RNNs make it 7× slower per window there, H-H-O's attention about 2×.
+        // univ's split against zara2's (mean nodes² 155 and 1363, 2026-12-17): H-H-O took
+        // 83.3 and 330.5 s beside another run (4 epochs × 1200 windows), S-RNN 56.5 and 174.3 s
+        // (alone, on two threads), so both are about 3–4× slower on the denser split.
         let crowd = |n2: f64| TrainCrowd {
             windows: 2000,
             mean_nodes_sq: n2,
         };
         let ratio = |c: &TrainConfig| train_s(c, &crowd(1363.0)) / train_s(c, &crowd(155.0));
-        assert!(ratio(&srnn) > 5.0, "{}", ratio(&srnn));
-        assert!((1.5..3.0).contains(&ratio(&hho)), "{}", ratio(&hho));
-        // 4 epochs × 1200 windows: H-H-O on zara2's split took 604 s beside another run.
+        assert!((2.5..4.5).contains(&ratio(&srnn)), "{}", ratio(&srnn));
+        assert!((3.0..4.5).contains(&ratio(&hho)), "{}", ratio(&hho));
         let zara2 = train_s(&hho, &crowd(1363.0));
-        assert!((500.0..800.0).contains(&zara2), "{zara2}");
+        assert!((300.0..360.0).contains(&zara2), "{zara2}");
         // The paper preset trains on every window: a finite estimate that grows with them.
         let paper = TrainConfig::preset(Preset::Paper, ModelName::Hho).unwrap();
         let (small, large) = (train_s(&paper, &crowd(155.0)), {
