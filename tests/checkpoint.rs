@@ -99,7 +99,7 @@ fn a_checkpoint_with_random_ids_still_loads() {
     let dir = tempfile::tempdir().expect("tempdir");
     let path = dir.path().join("model.bpk");
     old.clone().save_file(&path).expect("save");
-    let loaded = load_model(dir.path(), &cfg, &dev).expect("an old checkpoint loads");
+    let loaded = load_model(dir.path(), &cfg, None, &dev).expect("an old checkpoint loads");
     // burn keeps the saved ids (the optimizer state of an old run is keyed by them).
     assert_eq!(ids_of(&loaded), ids_of(&old));
     let vals = |m: &crowdbench::model::Forecaster| {

@@ -14,6 +14,7 @@ mod eval;
 mod fuzz;
 mod geometry;
 mod hardening;
+mod input_scale;
 mod limits;
 mod lr_decay;
 mod model;

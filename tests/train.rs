@@ -81,6 +81,7 @@ pub fn weights(run: &std::path::Path) -> Vec<u32> {
     let m = crowdbench::train::checkpoint::load_model(
         &run.join("last"),
         &info.config,
+        info.input_scale.as_ref(),
         &backend::device(),
     )
     .expect("load");

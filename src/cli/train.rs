@@ -62,6 +62,11 @@ pub struct TrainArgs {
     /// depend on the shard count, not on the machine.
     #[arg(long)]
     pub shards: Option<usize>,
+    /// Override the preset's input scaling: `true` divides each input of the model by its spread
+    /// on the training windows (measured before training, recorded in `run.json`); `false` feeds
+    /// metres, as the paper.
+    #[arg(long)]
+    pub normalise_inputs: Option<bool>,
 }
 
 /// `value` if it is at least 1, else the usage error naming `flag` and `what` was expected.
@@ -118,6 +123,9 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     }
     if let Some(k) = a.shards {
         cfg.shards = at_least_one("--shards", k, "1 shard")?;
+    }
+    if let Some(n) = a.normalise_inputs {
+        cfg.forecaster.normalise_inputs = n;
     }
     Ok(())
 }

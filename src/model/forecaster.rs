@@ -28,6 +28,7 @@ use serde::{Deserialize, Serialize};
 
 use super::backend::Device;
 use super::batch::{Batch, Dims, StepTensors};
+use super::input_scale::InputScale;
 use super::interaction;
 use super::lstm::{LstmCell, linear, linear_zeroed_outputs};
 
@@ -89,6 +90,11 @@ pub struct ForecasterConfig {
     /// What the head's mean is measured from (absent in older checkpoints: the paper's head).
     #[serde(default, skip_serializing_if = "Head::is_displacement")]
     pub head: Head,
+    /// Divide each input by its spread on the training windows ([`super::input_scale`]; the
+    /// spreads are measured by `bench train` and recorded in `run.json`). Off (and absent from
+    /// older configs, so their cache keys stay the same): inputs in metres, as the paper.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub normalise_inputs: bool,
 }
 
 impl ForecasterConfig {
@@ -148,6 +154,7 @@ impl ForecasterConfig {
             node,
             head,
             cv_origin: self.head == Head::CvOrigin,
+            input_gain: None,
         };
         super::param_ids::seeded_ids(model, self.seed)
     }
@@ -171,6 +178,11 @@ pub struct Forecaster {
     pub head: Linear,
     /// [`Head::CvOrigin`]: the fed displacement is added to the head's mean output.
     pub cv_origin: bool,
+    /// The factors the inputs are multiplied by, `[disp, node, rel, obst]`
+    /// ([`InputScale::gains`]; `None`: metres). Not a weight: set from `run.json`, never saved
+    /// in the checkpoint, never trained.
+    #[module(skip)]
+    pub input_gain: Option<[f32; 4]>,
 }
 
 /// The recurrent state of a batch: `(h, c)` per edge and node LSTM.
@@ -189,6 +201,20 @@ pub struct GraphState {
 impl Forecaster {
     pub fn uses_obstacles(&self) -> bool {
         self.obstacle.is_some()
+    }
+
+    /// This model fed its inputs divided by `scale`'s spreads (`None`: in metres).
+    pub fn with_input_scale(mut self, scale: Option<&InputScale>) -> Forecaster {
+        self.input_gain = scale.map(InputScale::gains);
+        self
+    }
+
+    /// Input `k` of [`InputScale::gains`] as the embeddings see it.
+    fn scaled(&self, x: &Tensor<2>, k: usize) -> Tensor<2> {
+        match self.input_gain {
+            Some(g) if g[k] != 1.0 => x.clone() * g[k],
+            _ => x.clone(),
+        }
     }
 
     /// The zero state for a batch of `dims`.
@@ -219,11 +245,11 @@ impl Forecaster {
     ) -> (Tensor<2>, GraphState) {
         let Dims { b, n, o } = dims;
         let h = self.temporal.hidden;
-        let et = relu(self.temporal_embed.forward(x.disp.clone()));
+        let et = relu(self.temporal_embed.forward(self.scaled(&x.disp, 0)));
         let (tht, tct) = self
             .temporal
             .forward(et, state.temporal.0, state.temporal.1);
-        let es = relu(self.spatial_embed.forward(x.rel.clone()));
+        let es = relu(self.spatial_embed.forward(self.scaled(&x.rel, 2)));
         let (sh, sc) = self.spatial.forward(es, state.spatial.0, state.spatial.1);
         let mut obstacle_state = None;
         let mut ho = None;
@@ -234,7 +260,7 @@ impl Forecaster {
             &x.obst,
             &x.obst_mask,
         ) {
-            let eo = relu(embed.forward(ox.clone()));
+            let eo = relu(embed.forward(self.scaled(ox, 3)));
             let (oh, oc) = cell.forward(eo, oh, oc);
             ho = Some((oh.clone().reshape([b, n, o, h]), om.clone()));
             obstacle_state = Some((oh, oc));
@@ -248,7 +274,7 @@ impl Forecaster {
             _ => interaction::sum(ht, hs, pm, ho),
         };
         let a = agg.dims()[2];
-        let en = relu(self.node_embed.forward(x.node.clone()));
+        let en = relu(self.node_embed.forward(self.scaled(&x.node, 1)));
         let input = Tensor::cat(vec![en, agg.reshape([b * n, a])], 1);
         let (nh, nc) = self.node.forward(input, state.node.0, state.node.1);
         let mut out = self.head.forward(nh.clone());

@@ -9,6 +9,7 @@ pub mod backend;
 pub mod baselines;
 pub mod batch;
 pub mod forecaster;
+pub mod input_scale;
 pub mod interaction;
 pub mod lstm;
 pub mod param_ids;
@@ -16,6 +17,7 @@ pub mod predict;
 pub mod sampling;
 
 pub use forecaster::{Aggregator, Forecaster, ForecasterConfig, Head};
+pub use input_scale::InputScale;
 
 /// Errors of the model layer.
 #[derive(Debug, thiserror::Error)]

@@ -39,7 +39,7 @@ fn s_per_window(model: ModelName, preset: Preset, mean_nodes_sq: f64) -> f64 {
     match preset {
         // Tiny models, one shard, teacher-forced: per-op overhead dominates.
         Preset::Quick => s / 4.0,
-        Preset::Default => s,
+        Preset::Default | Preset::Long => s,
         // LSTM 256: about 8× the work per window.
         Preset::Paper => s * 8.0,
     }

@@ -37,25 +37,27 @@ pub struct EvalSettings {
 }
 
 impl EvalSettings {
-    /// `paper` and `default`: 30 samples, best-of-20, every window (the field's protocol).
+    /// `paper`, `default` and `long`: 30 samples, best-of-20, every window (the field's
+    /// protocol).
     /// `quick` (a smoke test): 10 samples, best-of-10, at most 120 windows and about 20 000
     /// agent pairs per test set, so that it evaluates in seconds even on a dense crowd (univ: 947
     /// windows of 25.7 agents on average); its rows are marked `quick` wherever shown.
     ///
     /// The samples are drawn the way the preset trains: `paper` and `quick` teacher-force, so
     /// their Gaussians are those of the next step given the past and are sampled step by step
-    /// (the paper's); `default` trains on its own mean rollout (scheduled sampling, P = 1), so
-    /// its Gaussians are the spread of the rollout's error at each step and are sampled around
-    /// the mean rollout (chosen on the validation parts; README, "Sampled rollouts").
+    /// (the paper's); `default` and `long` train on their own mean rollout (scheduled sampling,
+    /// P = 1), so their Gaussians are the spread of the rollout's error at each step and are
+    /// sampled around the mean rollout (chosen on the validation parts; README, "Sampled
+    /// rollouts").
     pub fn for_preset(preset: Preset, seed: u64) -> EvalSettings {
         match preset {
-            Preset::Paper | Preset::Default => EvalSettings {
+            Preset::Paper | Preset::Default | Preset::Long => EvalSettings {
                 samples: PAPER_SAMPLES,
                 best_of: BEST_OF,
                 max_windows: None,
                 max_pairs: None,
                 seed,
-                sampling: if preset == Preset::Default {
+                sampling: if preset != Preset::Paper {
                     Sampling::AroundMean
                 } else {
                     Sampling::Sequential

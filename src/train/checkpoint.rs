@@ -29,8 +29,8 @@ use super::TrainError;
 use super::config::TrainConfig;
 use crate::data::Recording;
 use crate::data::ethucy::sha256_hex;
-use crate::model::Forecaster;
 use crate::model::backend::Device;
+use crate::model::{Forecaster, InputScale};
 
 /// `run.json`: what the checkpoints were trained with.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,6 +42,10 @@ pub struct RunInfo {
     pub data_digest: String,
     pub dataset: String,
     pub scene: String,
+    /// The inputs' spreads on the training windows, when the config normalises inputs
+    /// ([`crate::model::input_scale`]; absent otherwise, as in runs written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub input_scale: Option<InputScale>,
 }
 
 /// One epoch of the loss curve.
@@ -224,11 +228,13 @@ pub fn resolve(run: &Path, name: &str) -> Option<PathBuf> {
     (d.join("model.bpk").is_file() && d.join("state.json").is_file()).then_some(d)
 }
 
-/// Loads a checkpoint's weights into a model built from `config` (no digest check: callers
-/// that read a run, [`open_run`] and resume, [`verify`] it first).
+/// Loads a checkpoint's weights into a model built from `config`, fed its inputs scaled by
+/// `input_scale` (its run's; required when the config normalises inputs). No digest check:
+/// callers that read a run, [`open_run`] and resume, [`verify`] it first.
 pub fn load_model(
     dir: &Path,
     config: &TrainConfig,
+    input_scale: Option<&InputScale>,
     device: &Device,
 ) -> Result<Forecaster, TrainError> {
     let mp = dir.join("model.bpk");
@@ -237,11 +243,20 @@ pub fn load_model(
             path: dir.display().to_string(),
         });
     }
-    config
+    if config.forecaster.normalise_inputs && input_scale.is_none() {
+        let info = dir.parent().unwrap_or(dir).join("run.json");
+        return Err(corrupt(
+            &info,
+            "config.forecaster.normalise_inputs is true but input_scale is missing; expected the spreads `bench train` measured",
+        ));
+    }
+    let scale = input_scale.filter(|_| config.forecaster.normalise_inputs);
+    Ok(config
         .forecaster
         .init(device)
         .try_load_file(&mp)
-        .map_err(|e| corrupt(&mp, e.to_string()))
+        .map_err(|e| corrupt(&mp, e.to_string()))?
+        .with_input_scale(scale))
 }
 
 /// Loads the optimizer state of a checkpoint into `optim`.
@@ -266,6 +281,6 @@ pub fn open_run(run: &Path, device: &Device) -> Result<(RunInfo, Forecaster), Tr
             path: run.display().to_string(),
         })?;
     verify(&dir, &info.config, false)?;
-    let model = load_model(&dir, &info.config, device)?;
+    let model = load_model(&dir, &info.config, info.input_scale.as_ref(), device)?;
     Ok((info, model))
 }

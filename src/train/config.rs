@@ -14,6 +14,10 @@ pub enum Preset {
     /// small models, 4 epochs × 1200 windows, scheduled sampling, the learning rate decaying to
     /// a tenth, 2 shards; its sampled rollouts are drawn around the mean rollout.
     Default,
+    /// `default` trained twice as long (8 epochs, the rate's cosine over all 8): the hh + hho
+    /// five-scene table in under an hour on 2 cores (README, "Longer training"); `bench run`
+    /// keeps `default`, a 10-minute run.
+    Long,
     /// A minute or two: tests and CI.
     Quick,
 }
@@ -23,6 +27,7 @@ impl Preset {
         match self {
             Preset::Paper => "paper",
             Preset::Default => "default",
+            Preset::Long => "long",
             Preset::Quick => "quick",
         }
     }
@@ -144,6 +149,7 @@ impl TrainConfig {
             prelu_alpha: 0.2,
             seed: 42,
             head: model.head(),
+            normalise_inputs: false,
         };
         let base = |forecaster: ForecasterConfig| TrainConfig {
             preset,
@@ -191,6 +197,13 @@ impl TrainConfig {
                 shards: 2,
                 ..base(fc(32, 64, 16))
             },
+            // Longer training: lower best validation ADE than `default` for hho on all five val
+            // parts (README, "Longer training").
+            Preset::Long => TrainConfig {
+                preset,
+                epochs: 8,
+                ..Self::preset(Preset::Default, model)?
+            },
             Preset::Quick => TrainConfig {
                 epochs: 2,
                 batch_size: 8,
@@ -208,6 +221,28 @@ impl TrainConfig {
 mod tests {
     use super::{Preset, TrainConfig};
     use crate::model::ModelName;
+
+    #[test]
+    fn long_is_default_trained_for_eight_epochs() {
+        for model in [
+            ModelName::Hh,
+            ModelName::Hho,
+            ModelName::Srnn,
+            ModelName::HhoCv,
+        ] {
+            let d = TrainConfig::preset(Preset::Default, model).expect("learned");
+            let l = TrainConfig::preset(Preset::Long, model).expect("learned");
+            assert_eq!((l.epochs, l.preset), (8, Preset::Long));
+            let same = TrainConfig {
+                epochs: d.epochs,
+                preset: Preset::Default,
+                ..l.clone()
+            };
+            assert_eq!(same, d, "{model:?}");
+        }
+        let v = serde_json::to_value(TrainConfig::preset(Preset::Long, ModelName::Hho).unwrap());
+        assert_eq!(v.unwrap()["preset"], "long");
+    }
 
     #[test]
     fn one_shard_is_not_written_so_older_run_digests_still_match() {

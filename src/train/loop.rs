@@ -18,15 +18,15 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use burn::module::Module;
-use burn::optim::{AdamConfig, ModuleOptimizer};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::TrainError;
-use super::checkpoint::{self, EpochRecord, RunInfo, TrainState};
+use super::checkpoint::{self, EpochRecord, TrainState};
 use super::config::TrainConfig;
 use super::shards::{ShardInputs, batch_gradient};
+use super::start::{run_info, start_or_resume, write_curve};
 pub use super::step::{clip_global_norm, training_forward};
 use crate::data::{Protocol, Recording, Window};
 use crate::eval::metrics::{ade, fde};
@@ -76,28 +76,6 @@ fn epoch_rng(seed: u64, epoch: usize) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed ^ ((epoch as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
 }
 
-fn write_curve(run: &Path, history: &[EpochRecord]) -> Result<(), TrainError> {
-    let mut csv = String::from("epoch,train_nll,val_ade_m,val_fde_m,train_windows,seconds\n");
-    let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
-    for r in history {
-        csv += &format!(
-            "{},{:.6},{},{},{},{:.3}\n",
-            r.epoch,
-            r.train_nll,
-            o(r.val_ade_m),
-            o(r.val_fde_m),
-            r.train_windows,
-            r.seconds
-        );
-    }
-    let p = run.join("loss_curve.csv");
-    crate::fsutil::write_atomic(&p, csv.as_bytes()).map_err(|cause| TrainError::Io {
-        path: p.display().to_string(),
-        cause,
-    })?;
-    checkpoint::write_json(&run.join("loss_curve.json"), &history)
-}
-
 /// Deterministic-rollout ADE/FDE of `model` on `windows`.
 pub fn validate(
     model: &Forecaster,
@@ -128,60 +106,6 @@ pub fn validate(
     Ok(((n > 0).then(|| a / n as f64), (n > 0).then(|| f / n as f64)))
 }
 
-/// A fresh run (its `run.json` written) or, with `--resume`, the run found in `run`: same
-/// config and data, checkpoints verified against their digests, the loss curve rewritten from
-/// the last checkpoint.
-fn start_or_resume(
-    cfg: &TrainConfig,
-    info: &RunInfo,
-    run: &Path,
-    opts: &TrainOptions,
-    device: &Device,
-) -> Result<(Forecaster, ModuleOptimizer, TrainState), TrainError> {
-    let info_path = run.join("run.json");
-    let mut optim: ModuleOptimizer = AdamConfig::new().with_epsilon(cfg.adam_epsilon).init();
-    let (model, state) = if info_path.is_file() {
-        if !opts.resume {
-            return Err(TrainError::Exists {
-                path: run.display().to_string(),
-            });
-        }
-        let old: RunInfo = checkpoint::read_json(&info_path)?;
-        if old.config != info.config {
-            return Err(TrainError::Mismatch {
-                path: run.display().to_string(),
-                what: "config",
-            });
-        }
-        if old.data_digest != info.data_digest {
-            return Err(TrainError::Mismatch {
-                path: run.display().to_string(),
-                what: "data (digest)",
-            });
-        }
-        match checkpoint::resolve(run, "last") {
-            Some(dir) => {
-                checkpoint::verify(&dir, cfg, true)?;
-                let model = checkpoint::load_model(&dir, cfg, device)?;
-                optim = checkpoint::load_optimizer(&dir, optim)?;
-                let state: TrainState = checkpoint::read_json(&dir.join("state.json"))?;
-                if let Some(best) = checkpoint::resolve(run, "best") {
-                    checkpoint::verify(&best, cfg, false)?;
-                }
-                // A kill after the checkpoint but before the curve leaves the curve an epoch
-                // short: the checkpoint's history is the truth, so the curve is rewritten.
-                write_curve(run, &state.history)?;
-                (model, state)
-            }
-            None => (cfg.forecaster.init(device), TrainState::default()),
-        }
-    } else {
-        checkpoint::write_json(&info_path, info)?;
-        (cfg.forecaster.init(device), TrainState::default())
-    };
-    Ok((model, optim, state))
-}
-
 /// Trains `cfg.model` on the windows of `train` (validating on `val`) into `run`.
 pub fn train(
     cfg: &TrainConfig,
@@ -210,14 +134,7 @@ pub fn train(
 
     let device = backend::train_device();
     let infer = backend::device();
-    let info = RunInfo {
-        crowdbench_version: crate::VERSION.to_string(),
-        backend: backend::BACKEND.to_string(),
-        config: cfg.clone(),
-        data_digest: checkpoint::data_digest(train_recs, val_recs),
-        dataset: opts.dataset.clone(),
-        scene: opts.scene.clone(),
-    };
+    let info = run_info(cfg, &train_w, train_recs, val_recs, opts)?;
     let info_path = run.join("run.json");
     if opts.resume && !info_path.is_file() {
         return Err(TrainError::NothingToResume {
@@ -263,30 +180,7 @@ pub fn train(
             cfg.batch_size,
             cfg.max_pairs,
         );
-        let bar = show.then(|| {
-            let b = indicatif::ProgressBar::new(batches.len() as u64);
-            let b = match &opts.bars {
-                Some(m) => m.add(b),
-                None => b,
-            };
-            if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{prefix} [{bar:30}] {pos}/{len} batches {msg} ({elapsed})",
-            ) {
-                b.set_style(style);
-            }
-            let on = if opts.bars.is_some() {
-                format!(" on {}/{}", opts.dataset, opts.scene)
-            } else {
-                String::new()
-            };
-            b.set_prefix(format!(
-                "{}{on} epoch {}/{}",
-                cfg.model.name(),
-                epoch + 1,
-                cfg.epochs
-            ));
-            b
-        });
+        let bar = show.then(|| epoch_bar(cfg, opts, epoch, batches.len()));
         let inputs = ShardInputs {
             windows: &train_w,
             recs: train_recs,
@@ -356,26 +250,7 @@ pub fn train(
             seconds: t0.elapsed().as_secs_f64(),
         });
         state.epochs_done = epoch + 1;
-        let better = match (val_ade, state.best_val_ade_m) {
-            (Some(v), Some(b)) => v < b,
-            (Some(_), None) => true,
-            (None, _) => state.best_epoch.is_none(),
-        };
-        if better {
-            state.best_epoch = Some(epoch + 1);
-            state.best_val_ade_m = val_ade;
-            state.epochs_since_best = 0;
-        } else {
-            state.epochs_since_best += 1;
-        }
-        if state.epochs_since_best >= cfg.patience {
-            state.finished = Some(format!(
-                "early stop: no better validation ADE for {} epochs",
-                cfg.patience
-            ));
-        } else if state.epochs_done >= cfg.epochs {
-            state.finished = Some(format!("all {} epochs", cfg.epochs));
-        }
+        let better = note_epoch(&mut state, val_ade, cfg);
         if better {
             checkpoint::save(run, "best", &model, None, &state, cfg)?;
         }
@@ -388,4 +263,61 @@ pub fn train(
         windows_per_s: (train_secs > 0.0).then(|| trained_windows as f64 / train_secs),
         model,
     })
+}
+
+/// The progress bar of one epoch's `batches`.
+fn epoch_bar(
+    cfg: &TrainConfig,
+    opts: &TrainOptions,
+    epoch: usize,
+    batches: usize,
+) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(batches as u64);
+    let b = match &opts.bars {
+        Some(m) => m.add(b),
+        None => b,
+    };
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{prefix} [{bar:30}] {pos}/{len} batches {msg} ({elapsed})",
+    ) {
+        b.set_style(style);
+    }
+    let on = if opts.bars.is_some() {
+        format!(" on {}/{}", opts.dataset, opts.scene)
+    } else {
+        String::new()
+    };
+    b.set_prefix(format!(
+        "{}{on} epoch {}/{}",
+        cfg.model.name(),
+        epoch + 1,
+        cfg.epochs
+    ));
+    b
+}
+
+/// Records an epoch's validation ADE in `state` (the best so far, the epochs since, whether the
+/// run is finished); returns whether it is the best so far.
+fn note_epoch(state: &mut TrainState, val_ade: Option<f64>, cfg: &TrainConfig) -> bool {
+    let better = match (val_ade, state.best_val_ade_m) {
+        (Some(v), Some(b)) => v < b,
+        (Some(_), None) => true,
+        (None, _) => state.best_epoch.is_none(),
+    };
+    if better {
+        state.best_epoch = Some(state.epochs_done);
+        state.best_val_ade_m = val_ade;
+        state.epochs_since_best = 0;
+    } else {
+        state.epochs_since_best += 1;
+    }
+    if state.epochs_since_best >= cfg.patience {
+        state.finished = Some(format!(
+            "early stop: no better validation ADE for {} epochs",
+            cfg.patience
+        ));
+    } else if state.epochs_done >= cfg.epochs {
+        state.finished = Some(format!("all {} epochs", cfg.epochs));
+    }
+    better
 }

@@ -2,13 +2,15 @@
 //!
 //! `config` holds the settings and presets, `loop` the hand-written loop (teacher-forced
 //! Gaussian NLL, Adam, global-norm clipping, rotation augmentation, validation ADE each epoch,
-//! best checkpoint, early stopping, resume), `checkpoint` the directory layout.
+//! best checkpoint, early stopping), `start` a run's beginning (`run.json`, a fresh model or
+//! the resumed one, the loss curve files), `checkpoint` the directory layout.
 
 pub mod checkpoint;
 pub mod config;
 pub mod lock;
 pub mod r#loop;
 pub mod shards;
+mod start;
 pub mod step;
 
 pub use checkpoint::{EpochRecord, RunInfo, TrainState, open_run};
