@@ -28,8 +28,8 @@
 //! 0.996 for zara_like: synthetic walkers turn more per step and less over seconds. An offset
 //! held from the field's direction does not give straight legs: the field's waypoint is a few
 //! metres ahead, so a walker off its line sees the direction to it turn at every step (sd 10°,
-//! τ 4 s on zara_like: median turn per step 1.6°), as the smooth drift did. A re-aim takes the steering's relaxation time
-//! (about a second).
+//! τ 4 s on zara_like: median turn per step 1.6°), as the smooth drift did. A re-aim takes the
+//! steering's relaxation time (about a second).
 
 use super::forces::V2;
 

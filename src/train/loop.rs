@@ -134,7 +134,7 @@ pub fn train(
 
     let device = backend::train_device();
     let infer = backend::device();
-    let info = run_info(cfg, &train_w, train_recs, val_recs, opts)?;
+    let info = run_info(cfg, &train_w, train_recs, val_recs, &protocol, opts)?;
     let info_path = run.join("run.json");
     if opts.resume && !info_path.is_file() {
         return Err(TrainError::NothingToResume {

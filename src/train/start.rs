@@ -15,14 +15,15 @@ use crate::data::{Protocol, Recording, Window};
 use crate::model::backend::{self, Device};
 use crate::model::{Forecaster, InputScale};
 
-/// The `run.json` of a run of `cfg` on `train_w` (the windows of `train_recs`) and `val_recs`.
-/// The inputs' spreads, if the config normalises them, are measured on the training part only,
-/// before any step.
+/// The `run.json` of a run of `cfg` on `train_w` (the windows of `train_recs` under
+/// `protocol`) and `val_recs`. The inputs' spreads, if the config normalises them, are measured
+/// on the training part only, before any step.
 pub(super) fn run_info(
     cfg: &TrainConfig,
     train_w: &[Window],
     train_recs: &[Recording],
     val_recs: &[Recording],
+    protocol: &Protocol,
     opts: &TrainOptions,
 ) -> Result<RunInfo, TrainError> {
     let input_scale = cfg
@@ -32,7 +33,7 @@ pub(super) fn run_info(
             InputScale::measure(
                 train_w,
                 train_recs,
-                &Protocol::default(),
+                protocol,
                 cfg.forecaster.obstacles,
                 cfg.forecaster.lambda_m,
             )
@@ -73,23 +74,17 @@ pub(super) fn start_or_resume(
             });
         }
         let old: RunInfo = checkpoint::read_json(&info_path)?;
-        if old.config != info.config {
-            return Err(TrainError::Mismatch {
-                path: run.display().to_string(),
-                what: "config",
-            });
-        }
-        if old.input_scale != info.input_scale {
-            return Err(TrainError::Mismatch {
-                path: run.display().to_string(),
-                what: "input scale",
-            });
-        }
-        if old.data_digest != info.data_digest {
-            return Err(TrainError::Mismatch {
-                path: run.display().to_string(),
-                what: "data (digest)",
-            });
+        for (differs, what) in [
+            (old.config != info.config, "config"),
+            (old.input_scale != info.input_scale, "input scale"),
+            (old.data_digest != info.data_digest, "data (digest)"),
+        ] {
+            if differs {
+                return Err(TrainError::Mismatch {
+                    path: run.display().to_string(),
+                    what,
+                });
+            }
         }
         match checkpoint::resolve(run, "last") {
             Some(dir) => {
@@ -114,6 +109,7 @@ pub(super) fn start_or_resume(
     Ok((model, optim, state))
 }
 
+/// Writes the loss curve so far as `loss_curve.csv` and `loss_curve.json` (each atomically).
 pub(super) fn write_curve(run: &Path, history: &[EpochRecord]) -> Result<(), TrainError> {
     let mut csv = String::from("epoch,train_nll,val_ade_m,val_fde_m,train_windows,seconds\n");
     let o = |v: Option<f64>| v.map(|x| format!("{x:.6}")).unwrap_or_default();
