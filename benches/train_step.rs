@@ -92,6 +92,7 @@ fn bench(c: &mut Criterion) {
         free: &free,
         obstacles: true,
         lambda_m: cfg.forecaster.lambda_m,
+        displacement_loss: cfg.displacement_loss,
         protocol: &p,
         device: &dev,
     };

@@ -3,7 +3,7 @@
 use crowdbench::model::ModelName;
 use crowdbench::train::{TrainConfig, TrainOptions, train};
 
-use crate::train::{data, tiny_config, weights};
+use crate::train::{data, tiny_config, train_one_epoch_then_resume, weights};
 
 /// The learning rate's cosine decay depends on the epoch and batch only, so an interrupted
 /// run resumes to the weights of an uninterrupted one; and it is used (other weights than at
@@ -20,16 +20,7 @@ fn lr_decay_resumes_to_the_same_weights_and_changes_them() {
         dir.path().join("k"),
     );
     train(&cfg, &tr, &va, &a, &TrainOptions::default()).expect("train a");
-    let stop = TrainOptions {
-        stop_after_epochs: Some(1),
-        ..TrainOptions::default()
-    };
-    train(&cfg, &tr, &va, &c, &stop).expect("train c, 1 epoch");
-    let resume = TrainOptions {
-        resume: true,
-        ..TrainOptions::default()
-    };
-    train(&cfg, &tr, &va, &c, &resume).expect("resume c");
+    train_one_epoch_then_resume(&cfg, &tr, &va, &c);
     assert_eq!(
         weights(&a),
         weights(&c),

@@ -21,6 +21,25 @@ pub fn tiny_config(model: ModelName) -> TrainConfig {
     cfg
 }
 
+/// Trains `cfg` into `run` in two sessions: one epoch, then `--resume` to the end.
+pub fn train_one_epoch_then_resume(
+    cfg: &TrainConfig,
+    train_recs: &[Recording],
+    val_recs: &[Recording],
+    run: &std::path::Path,
+) {
+    let stop = TrainOptions {
+        stop_after_epochs: Some(1),
+        ..TrainOptions::default()
+    };
+    train(cfg, train_recs, val_recs, run, &stop).expect("train 1 epoch");
+    let resume = TrainOptions {
+        resume: true,
+        ..TrainOptions::default()
+    };
+    train(cfg, train_recs, val_recs, run, &resume).expect("resume");
+}
+
 pub fn data() -> (Vec<Recording>, Vec<Recording>) {
     (
         vec![synthetic_recording("a_train", 10, 40, 1)],
@@ -186,6 +205,7 @@ fn shards_give_the_one_pass_gradient_and_weights_independent_of_threads() {
         free: &free,
         obstacles: true,
         lambda_m: cfg.forecaster.lambda_m,
+        displacement_loss: cfg.displacement_loss,
         protocol: &p,
         device: &dev,
     };

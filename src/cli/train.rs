@@ -37,6 +37,10 @@ pub struct TrainArgs {
     /// Override the preset's number of epochs.
     #[arg(long)]
     pub epochs: Option<usize>,
+    /// Override the preset's early-stopping patience: epochs without a better validation ADE
+    /// before the run stops (the best checkpoint is kept either way).
+    #[arg(long)]
+    pub patience: Option<usize>,
     /// Override the preset's windows per batch.
     #[arg(long)]
     pub batch_size: Option<usize>,
@@ -52,6 +56,9 @@ pub struct TrainArgs {
     /// K ≥ the epochs the full share is never reached). Needs a feeding share above 0.
     #[arg(long)]
     pub feed_anneal_epochs: Option<usize>,
+    /// Override the preset's Adam learning rate (at the first batch, before any decay).
+    #[arg(long)]
+    pub lr: Option<f64>,
     /// Decay the learning rate by a cosine over the run, from the preset's rate at the first
     /// batch to this share of it at the end (0 < F ≤ 1; 1: a constant rate; default: the
     /// preset's, 0.1 at `default`, constant at `quick` and `paper`).
@@ -67,6 +74,16 @@ pub struct TrainArgs {
     /// metres, as the paper.
     #[arg(long)]
     pub normalise_inputs: Option<bool>,
+    /// Add the displacement error of the predicted means, times this weight, to the training
+    /// loss (NLL + w · mean distance in metres; under scheduled sampling the rollout's error at
+    /// each step; 0: the NLL alone, every preset's).
+    #[arg(long)]
+    pub displacement_loss: Option<f64>,
+    /// Average the weights: validate and keep as `best` an exponential moving average of the
+    /// weights with this decay per optimizer step (0 < D < 1, e.g. 0.99; 0: the weights
+    /// themselves, every preset's).
+    #[arg(long)]
+    pub weight_average: Option<f64>,
 }
 
 /// `value` if it is at least 1, else the usage error naming `flag` and `what` was expected.
@@ -84,6 +101,9 @@ fn at_least_one(flag: &str, value: usize, what: &str) -> Result<usize, super::Us
 fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     if let Some(e) = a.epochs {
         cfg.epochs = at_least_one("--epochs", e, "1 epoch")?;
+    }
+    if let Some(p) = a.patience {
+        cfg.patience = at_least_one("--patience", p, "1 epoch")?;
     }
     if let Some(b) = a.batch_size {
         cfg.batch_size = at_least_one("--batch-size", b, "1 window per batch")?;
@@ -110,6 +130,15 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
         }
         cfg.feed_anneal_epochs = k;
     }
+    if let Some(lr) = a.lr {
+        if !(lr.is_finite() && lr > 0.0) {
+            return Err(super::UsageError(format!(
+                "--lr: found {lr}, expected a learning rate above 0"
+            ))
+            .into());
+        }
+        cfg.lr = lr;
+    }
     if let Some(f) = a.lr_decay_to {
         if !(f > 0.0 && f <= 1.0) {
             return Err(super::UsageError(format!(
@@ -126,6 +155,24 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     }
     if let Some(n) = a.normalise_inputs {
         cfg.forecaster.normalise_inputs = n;
+    }
+    if let Some(w) = a.displacement_loss {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(super::UsageError(format!(
+                "--displacement-loss: found {w}, expected a weight of at least 0"
+            ))
+            .into());
+        }
+        cfg.displacement_loss = w;
+    }
+    if let Some(d) = a.weight_average {
+        if !(0.0..1.0).contains(&d) {
+            return Err(super::UsageError(format!(
+                "--weight-average: found {d}, expected a decay per step, 0 ≤ D < 1 (0: off)"
+            ))
+            .into());
+        }
+        cfg.weight_average = (d > 0.0).then_some(d);
     }
     Ok(())
 }

@@ -321,6 +321,18 @@ fn cv_shift(out: Tensor<2>, disp: Tensor<2>) -> Tensor<2> {
 /// `out [S, M, 5]` raw head outputs, `target [S, M, 2]` displacements, `mask [M]` 1 for present
 /// agents. Per element: `log(2π σx σy √(1−ρ²)) + z / (2(1−ρ²))` with
 /// `z = dx²/σx² + dy²/σy² − 2ρ dx dy / (σx σy)`, `dx = x − μx`.
+/// The mean Euclidean distance between the predicted means `out[.., 0..2]` and `target` over the
+/// agents `mask` marks, over all steps: with targets measured from the model's own rollout (P =
+/// 1 scheduled sampling) the per-step term of the deterministic ADE. The square root is taken
+/// of the squared distance plus 1e-6 m², so its gradient stays finite at a zero error.
+pub fn displacement_error(out: Tensor<3>, target: Tensor<3>, mask: Tensor<1>) -> Tensor<1> {
+    let [s, m, _] = out.dims();
+    let mu = out.narrow(2, 0, 2);
+    let d = (target - mu).square().sum_dim(2).add_scalar(1e-6).sqrt();
+    let mask3 = mask.reshape([1, m, 1]).expand([s, m, 1]);
+    (d * mask3.clone()).sum() / mask3.sum().clamp_min(1.0)
+}
+
 pub fn gaussian_nll(out: Tensor<3>, target: Tensor<3>, mask: Tensor<1>) -> Tensor<1> {
     let [s, m, _] = out.dims();
     let p = out.chunk(5, 2);

@@ -4,9 +4,11 @@
 //! <run>/run.json            config, data digest, backend, crate version (written once)
 //! <run>/last/model.bpk      burn's `save_file` (burnpack) of the latest epoch's weights
 //! <run>/last/optimizer.bpk  the Adam state (burn's `ModuleOptimizer::save`)
+//! <run>/last/average.bpk    the moving average of the weights (runs with `weight_average`)
 //! <run>/last/state.json     epochs done, best epoch, loss curve so far
 //! <run>/last/digest.json    SHA-256 of the two .bpk files and of the config they belong to
-//! <run>/best/…              the same for the epoch with the best validation ADE
+//! <run>/best/…              the same for the epoch with the best validation ADE (its
+//!                           `model.bpk` the averaged weights when the run averages them)
 //! <run>/.lock               held (advisory file lock) by the one `bench train` writing the run
 //! <run>/loss_curve.csv      epoch, train NLL, validation ADE/FDE, seconds
 //! <run>/loss_curve.json     the same as JSON
@@ -97,6 +99,10 @@ pub struct CheckpointDigest {
     pub model_sha256: String,
     /// `None` for `best/`, which keeps no optimizer state.
     pub optimizer_sha256: Option<String>,
+    /// SHA-256 of `average.bpk`, in `last/` of a run that averages its weights (absent
+    /// otherwise, as in every checkpoint written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub average_sha256: Option<String>,
     /// SHA-256 of the config (as JSON) the weights were trained with.
     pub config_sha256: String,
 }
@@ -147,14 +153,24 @@ pub fn verify(dir: &Path, config: &TrainConfig, with_optimizer: bool) -> Result<
         ));
     }
     if with_optimizer {
-        let op = dir.join("optimizer.bpk");
-        let want = d.optimizer_sha256.as_deref().unwrap_or("");
-        let found = file_sha256(&op)?;
-        if found != want {
-            return Err(corrupt(
-                &op,
-                "SHA-256 differs from digest.json: the file is truncated or was replaced",
-            ));
+        let mut files = vec![("optimizer.bpk", d.optimizer_sha256.as_deref())];
+        if config.weight_average.is_some() {
+            files.push(("average.bpk", d.average_sha256.as_deref()));
+        }
+        for (name, want) in files {
+            let path = dir.join(name);
+            if !path.is_file() {
+                return Err(corrupt(
+                    &path,
+                    "missing; expected the file digest.json lists (retrain the run)",
+                ));
+            }
+            if file_sha256(&path)? != want.unwrap_or("") {
+                return Err(corrupt(
+                    &path,
+                    "SHA-256 differs from digest.json: the file is truncated or was replaced",
+                ));
+            }
         }
     }
     Ok(())
@@ -182,12 +198,14 @@ pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, TrainEr
     serde_json::from_str(&text).map_err(|e| corrupt(path, e.to_string()))
 }
 
-/// Saves model, optimizer and state as checkpoint `name` under `run`.
+/// Saves model, optimizer, the weights' moving average and state as checkpoint `name` under
+/// `run`.
 pub fn save(
     run: &Path,
     name: &str,
     model: &Forecaster,
     optim: Option<&ModuleOptimizer>,
+    average: Option<&Forecaster>,
     state: &TrainState,
     config: &TrainConfig,
 ) -> Result<(), TrainError> {
@@ -204,10 +222,19 @@ pub fn save(
                 }
                 None => None,
             };
+            let average_sha256 = match average {
+                Some(a) => {
+                    let ap = tmp.join("average.bpk");
+                    a.clone().save_file(&ap).map_err(record(&ap))?;
+                    Some(file_sha256(&ap)?)
+                }
+                None => None,
+            };
             write_json(&tmp.join("state.json"), state)?;
             let digest = CheckpointDigest {
                 model_sha256: file_sha256(&mp)?,
                 optimizer_sha256,
+                average_sha256,
                 config_sha256: config_sha256(config),
             };
             write_json(&tmp.join("digest.json"), &digest)
@@ -237,7 +264,18 @@ pub fn load_model(
     input_scale: Option<&InputScale>,
     device: &Device,
 ) -> Result<Forecaster, TrainError> {
-    let mp = dir.join("model.bpk");
+    load_weights(dir, "model.bpk", config, input_scale, device)
+}
+
+/// [`load_model`] of the file `file` in `dir` (`model.bpk`, or `average.bpk` of `last/`).
+pub fn load_weights(
+    dir: &Path,
+    file: &str,
+    config: &TrainConfig,
+    input_scale: Option<&InputScale>,
+    device: &Device,
+) -> Result<Forecaster, TrainError> {
+    let mp = dir.join(file);
     if !mp.is_file() {
         return Err(TrainError::NoCheckpoint {
             path: dir.display().to_string(),

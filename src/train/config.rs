@@ -97,12 +97,35 @@ pub struct TrainConfig {
     /// the `config_sha256` of every checkpoint trained before the field existed, is unchanged.
     #[serde(default = "one_shard", skip_serializing_if = "is_one_shard")]
     pub shards: usize,
+    /// Weight w of the displacement error in the training loss: NLL + w · the mean Euclidean
+    /// distance between each step's predicted mean and its target ([`displacement_error`]).
+    /// Under scheduled sampling at P = 1 each target is the true next position minus the
+    /// model's own mean position, so that distance is the deterministic rollout's error at the
+    /// step, the per-step term of the ADE the evaluation scores, weighted equally over the
+    /// steps (the NLL divides each step's error by its predicted σ², so late, uncertain steps
+    /// count less). 0: the NLL alone (runs written before this field existed; not written when
+    /// 0, so their config JSON and `config_sha256` are unchanged).
+    ///
+    /// [`displacement_error`]: crate::model::forecaster::displacement_error
+    #[serde(default, skip_serializing_if = "is_zero_f64")]
+    pub displacement_loss: f64,
+    /// Weight averaging: the decay d of an exponential moving average of the weights, updated
+    /// after every optimizer step (average ← d · average + (1 − d) · weights; `train::average`).
+    /// The average is what is validated each epoch and kept as `best`; `last` keeps both. `None`:
+    /// the weights themselves (runs written before this field existed; not written then, so
+    /// their config JSON and `config_sha256` are unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight_average: Option<f64>,
     /// Seed of the shuffling, rotations and weight initialisation.
     pub seed: u64,
 }
 
 fn is_zero(k: &usize) -> bool {
     *k == 0
+}
+
+fn is_zero_f64(w: &f64) -> bool {
+    *w == 0.0
 }
 
 fn one_shard() -> usize {
@@ -138,6 +161,7 @@ impl TrainConfig {
     /// The preset's settings for a learned model.
     pub fn preset(preset: Preset, model: ModelName) -> Result<TrainConfig, ModelError> {
         let (aggregator, obstacles) = model.graph().ok_or(ModelError::NotLearned(model.name()))?;
+        let cv_origin = model.head() == crate::model::Head::CvOrigin;
         let fc = |edge: usize, node: usize, embed: usize| ForecasterConfig {
             aggregator,
             obstacles,
@@ -169,6 +193,8 @@ impl TrainConfig {
             feed_anneal_epochs: 0,
             lr_decay_to: None,
             shards: 1,
+            displacement_loss: 0.0,
+            weight_average: None,
             seed: 42,
         };
         Ok(match preset {
@@ -185,11 +211,17 @@ impl TrainConfig {
             // lower best validation ADE for hho on all five val parts (mean 0.526 against
             // 0.547 m) and for hho_cv on four (0.461 against 0.473 m; README, "Learning-rate
             // decay").
+            //
+            // The CV-origin heads add the displacement error to the loss (weight 4) and run all
+            // 4 epochs (patience 4): lower best validation ADE for hho_cv on the five val parts
+            // (README, "Displacement error in the loss"). The plain head keeps the NLL alone
+            // (no gain at weights 1 and 4) and patience 2, so its runs are unchanged.
             Preset::Default => TrainConfig {
                 epochs: 4,
                 batch_size: 4,
                 max_pairs: 16_384,
-                patience: 2,
+                patience: if cv_origin { 4 } else { 2 },
+                displacement_loss: if cv_origin { 4.0 } else { 0.0 },
                 train_windows_per_epoch: Some(1200),
                 val_windows: Some(200),
                 feed_predicted: 1.0,
@@ -242,6 +274,28 @@ mod tests {
         }
         let v = serde_json::to_value(TrainConfig::preset(Preset::Long, ModelName::Hho).unwrap());
         assert_eq!(v.unwrap()["preset"], "long");
+    }
+
+    #[test]
+    fn only_the_cv_origin_heads_add_the_displacement_error_at_default() {
+        for (model, weight, patience) in [
+            (ModelName::Hho, 0.0, 2),
+            (ModelName::Hh, 0.0, 2),
+            (ModelName::Srnn, 0.0, 2),
+            (ModelName::HhoCv, 4.0, 4),
+            (ModelName::HhCv, 4.0, 4),
+        ] {
+            for preset in [Preset::Default, Preset::Long] {
+                let c = TrainConfig::preset(preset, model).unwrap();
+                assert_eq!(
+                    (c.displacement_loss, c.patience),
+                    (weight, patience),
+                    "{model:?}"
+                );
+            }
+            let q = TrainConfig::preset(Preset::Quick, model).unwrap();
+            assert_eq!(q.displacement_loss, 0.0);
+        }
     }
 
     #[test]

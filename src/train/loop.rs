@@ -143,7 +143,10 @@ pub fn train(
     }
     // Held until this function returns: a second `bench train` into the same run stops here.
     let _lock = super::lock::lock_run(run)?;
-    let (mut model, mut optim, mut state) = start_or_resume(cfg, &info, run, opts, &device)?;
+    let (mut model, mut optim, mut state, resumed) =
+        start_or_resume(cfg, &info, run, opts, &device)?;
+    // The moving average of the weights starts at the initial weights (`train::average`).
+    let mut average = resumed.or_else(|| cfg.weight_average.map(|_| model.valid()));
 
     let show = opts.progress && std::io::stderr().is_terminal();
     let threads = crate::parallel::worker_count(opts.threads, cfg.shards);
@@ -188,6 +191,7 @@ pub fn train(
             free: &free,
             obstacles: cfg.forecaster.obstacles,
             lambda_m: cfg.forecaster.lambda_m,
+            displacement_loss: cfg.displacement_loss,
             protocol: &protocol,
             device: &device,
         };
@@ -215,6 +219,9 @@ pub fn train(
             let mut gp = step.grads;
             clip_global_norm(&model, &mut gp, cfg.clip_global_norm);
             model = optim.step(cfg.lr_at(epoch, bi, batches.len()), model, gp);
+            if let (Some(decay), Some(avg)) = (cfg.weight_average, average.take()) {
+                average = Some(super::average::blend(avg, &model.valid(), decay));
+            }
             let agents = step.agents;
             loss_sum += value as f64 * agents;
             loss_n += agents;
@@ -227,8 +234,9 @@ pub fn train(
         let train_time = t0.elapsed().as_secs_f64();
         trained_windows += windows_done;
         train_secs += train_time;
-        let (val_ade, val_fde) =
-            validate(&model.valid(), cfg, val_recs, &val_w, &protocol, &infer)?;
+        // A run that averages its weights is scored, and kept as `best`, by the average.
+        let scored = average.clone().unwrap_or_else(|| model.valid());
+        let (val_ade, val_fde) = validate(&scored, cfg, val_recs, &val_w, &protocol, &infer)?;
         if let Some(b) = bar.as_ref().filter(|_| opts.bars.is_some()) {
             // Side by side with other runs: the summary goes to the run's log line instead.
             b.finish_and_clear();
@@ -252,9 +260,10 @@ pub fn train(
         state.epochs_done = epoch + 1;
         let better = note_epoch(&mut state, val_ade, cfg);
         if better {
-            checkpoint::save(run, "best", &model, None, &state, cfg)?;
+            checkpoint::save(run, "best", &scored, None, None, &state, cfg)?;
         }
-        checkpoint::save(run, "last", &model, Some(&optim), &state, cfg)?;
+        let avg = average.as_ref();
+        checkpoint::save(run, "last", &model, Some(&optim), avg, &state, cfg)?;
         write_curve(run, &state.history)?;
     }
     Ok(TrainOutcome {

@@ -3,8 +3,10 @@
 //! `config` holds the settings and presets, `loop` the hand-written loop (teacher-forced
 //! Gaussian NLL, Adam, global-norm clipping, rotation augmentation, validation ADE each epoch,
 //! best checkpoint, early stopping), `start` a run's beginning (`run.json`, a fresh model or
-//! the resumed one, the loss curve files), `checkpoint` the directory layout.
+//! the resumed one, the loss curve files), `checkpoint` the directory layout, `average` the
+//! optional moving average of the weights.
 
+pub mod average;
 pub mod checkpoint;
 pub mod config;
 pub mod lock;

@@ -24,7 +24,7 @@ use crate::data::{Protocol, Recording, Window};
 use crate::model::Forecaster;
 use crate::model::backend::Device;
 use crate::model::batch::{Batch, GraphWindow, batch_data};
-use crate::model::forecaster::gaussian_nll;
+use crate::model::forecaster::{displacement_error, gaussian_nll};
 
 /// The batch's windows as `shards` contiguous parts (fewer when the batch has fewer windows) of
 /// about equal cost, the cost of a window being its agents' count squared (the spatial edges
@@ -123,6 +123,8 @@ pub struct ShardInputs<'a> {
     pub free: &'a [bool],
     pub obstacles: bool,
     pub lambda_m: f64,
+    /// Weight of the displacement error beside the NLL (`TrainConfig::displacement_loss`).
+    pub displacement_loss: f64,
     pub protocol: &'a Protocol,
     pub device: &'a Device,
 }
@@ -159,11 +161,17 @@ fn shard_pass(
         TensorData::new(data.agent_mask.clone(), [data.agent_mask.len()]),
         inp.device,
     );
-    let loss = gaussian_nll(out, target, mask);
+    let nll = gaussian_nll(out.clone(), target.clone(), mask.clone());
+    let objective = if inp.displacement_loss > 0.0 {
+        nll.clone() + displacement_error(out, target, mask).mul_scalar(inp.displacement_loss)
+    } else {
+        nll.clone()
+    };
     Ok(Some(BatchGradient {
-        loss: loss.clone().into_scalar(),
+        // The NLL alone is reported (the loss curve's `train_nll`), whatever is minimised.
+        loss: nll.into_scalar(),
         agents: data.agent_mask.iter().map(|&m| m as f64).sum(),
-        grads: GradientsParams::from_grads(loss.backward(), model),
+        grads: GradientsParams::from_grads(objective.backward(), model),
     }))
 }
 

@@ -52,14 +52,15 @@ pub(super) fn run_info(
 
 /// A fresh run (its `run.json` written) or, with `--resume`, the run found in `run`: same
 /// config and data, checkpoints verified against their digests, the loss curve rewritten from
-/// the last checkpoint.
+/// the last checkpoint. The fourth value is the resumed moving average of the weights (on the
+/// inference device), when the config averages them and a checkpoint was found.
 pub(super) fn start_or_resume(
     cfg: &TrainConfig,
     info: &RunInfo,
     run: &Path,
     opts: &TrainOptions,
     device: &Device,
-) -> Result<(Forecaster, ModuleOptimizer, TrainState), TrainError> {
+) -> Result<(Forecaster, ModuleOptimizer, TrainState, Option<Forecaster>), TrainError> {
     let info_path = run.join("run.json");
     let fresh = || {
         cfg.forecaster
@@ -67,7 +68,7 @@ pub(super) fn start_or_resume(
             .with_input_scale(info.input_scale.as_ref())
     };
     let mut optim: ModuleOptimizer = AdamConfig::new().with_epsilon(cfg.adam_epsilon).init();
-    let (model, state) = if info_path.is_file() {
+    let (model, state, average) = if info_path.is_file() {
         if !opts.resume {
             return Err(TrainError::Exists {
                 path: run.display().to_string(),
@@ -91,6 +92,16 @@ pub(super) fn start_or_resume(
                 checkpoint::verify(&dir, cfg, true)?;
                 let model = checkpoint::load_model(&dir, cfg, info.input_scale.as_ref(), device)?;
                 optim = checkpoint::load_optimizer(&dir, optim)?;
+                let average = match cfg.weight_average {
+                    Some(_) => Some(checkpoint::load_weights(
+                        &dir,
+                        "average.bpk",
+                        cfg,
+                        info.input_scale.as_ref(),
+                        &backend::device(),
+                    )?),
+                    None => None,
+                };
                 let state: TrainState = checkpoint::read_json(&dir.join("state.json"))?;
                 if let Some(best) = checkpoint::resolve(run, "best") {
                     checkpoint::verify(&best, cfg, false)?;
@@ -98,15 +109,15 @@ pub(super) fn start_or_resume(
                 // A kill after the checkpoint but before the curve leaves the curve an epoch
                 // short: the checkpoint's history is the truth, so the curve is rewritten.
                 write_curve(run, &state.history)?;
-                (model, state)
+                (model, state, average)
             }
-            None => (fresh(), TrainState::default()),
+            None => (fresh(), TrainState::default(), None),
         }
     } else {
         checkpoint::write_json(&info_path, info)?;
-        (fresh(), TrainState::default())
+        (fresh(), TrainState::default(), None)
     };
-    Ok((model, optim, state))
+    Ok((model, optim, state, average))
 }
 
 /// Writes the loss curve so far as `loss_curve.csv` and `loss_curve.json` (each atomically).

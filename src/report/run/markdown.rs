@@ -201,7 +201,7 @@ fn runs_table(r: &RunReport) -> String {
     if let Some(e) = r.runs.first() {
         let c = &e.config;
         s += &format!(
-            "\nPreset `{}`: {} epochs at most (patience {}), batch {} windows, {} training windows per epoch, {} validation windows, Adam lr {}{}, clipping at global norm {}, rotation augmentation {}, scheduled sampling {}; seed {}. Every run's full config, data digest and weights digest are in `report.json` (`runs`).\n",
+            "\nPreset `{}`: {} epochs at most (patience {}), batch {} windows, {} training windows per epoch, {} validation windows, Adam lr {}{}, clipping at global norm {}, rotation augmentation {}, scheduled sampling {}{}{}; seed {}. Every run's full config, data digest and weights digest are in `report.json` (`runs`).\n",
             c.preset.name(),
             c.epochs,
             c.patience,
@@ -219,6 +219,17 @@ fn runs_table(r: &RunReport) -> String {
             c.clip_global_norm,
             c.rotate,
             c.feed_predicted,
+            if c.displacement_loss > 0.0 {
+                format!(
+                    ", loss NLL + {} × displacement error (m)",
+                    c.displacement_loss
+                )
+            } else {
+                String::new()
+            },
+            c.weight_average
+                .map(|d| format!(", weights averaged (decay {d} per step)"))
+                .unwrap_or_default(),
             c.seed
         );
     }
