@@ -106,6 +106,46 @@ pub fn validate(
     Ok(((n > 0).then(|| a / n as f64), (n > 0).then(|| f / n as f64)))
 }
 
+/// The random choices of one epoch over `n` training windows, all from the epoch's own RNG.
+struct EpochDraws {
+    /// The windows trained on, in order (at most `train_windows_per_epoch`).
+    order: Vec<usize>,
+    /// Each window's rotation (0 without augmentation).
+    angles: Vec<f64>,
+    /// Whether each window is fed the model's own prediction (scheduled sampling).
+    free: Vec<bool>,
+}
+
+fn epoch_draws(cfg: &TrainConfig, epoch: usize, n: usize) -> EpochDraws {
+    let mut rng = epoch_rng(cfg.seed, epoch);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.shuffle(&mut rng);
+    if let Some(k) = cfg.train_windows_per_epoch {
+        order.truncate(k);
+    }
+    let angles: Vec<f64> = (0..n)
+        .map(|_| {
+            if cfg.rotate {
+                rng.random_range(0.0..std::f64::consts::TAU)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    // Drawn after the angles, and only when used, so teacher-forced runs keep their draws.
+    let feed = cfg.feed_probability(epoch);
+    let free: Vec<bool> = if feed > 0.0 {
+        (0..n).map(|_| rng.random_bool(feed)).collect()
+    } else {
+        vec![false; n]
+    };
+    EpochDraws {
+        order,
+        angles,
+        free,
+    }
+}
+
 /// Trains `cfg.model` on the windows of `train` (validating on `val`) into `run`.
 pub fn train(
     cfg: &TrainConfig,
@@ -155,28 +195,11 @@ pub fn train(
     while state.finished.is_none() && state.epochs_done < end {
         let epoch = state.epochs_done;
         let t0 = Instant::now();
-        let mut rng = epoch_rng(cfg.seed, epoch);
-        let mut order: Vec<usize> = (0..train_w.len()).collect();
-        order.shuffle(&mut rng);
-        if let Some(k) = cfg.train_windows_per_epoch {
-            order.truncate(k);
-        }
-        let angles: Vec<f64> = (0..train_w.len())
-            .map(|_| {
-                if cfg.rotate {
-                    rng.random_range(0.0..std::f64::consts::TAU)
-                } else {
-                    0.0
-                }
-            })
-            .collect();
-        // Drawn after the angles, and only when used, so teacher-forced runs keep their draws.
-        let feed = cfg.feed_probability(epoch);
-        let free: Vec<bool> = if feed > 0.0 {
-            (0..train_w.len()).map(|_| rng.random_bool(feed)).collect()
-        } else {
-            vec![false; train_w.len()]
-        };
+        let EpochDraws {
+            order,
+            angles,
+            free,
+        } = epoch_draws(cfg, epoch, train_w.len());
         let batches = plan_batches(
             &order,
             |i| train_w[i].agents.len(),
@@ -206,15 +229,7 @@ pub fn train(
                 if let Some(b) = &bar {
                     b.abandon();
                 }
-                let kept = checkpoint::resolve(run, "last")
-                    .map(|d| d.display().to_string())
-                    .unwrap_or_else(|| "(none: no epoch had finished)".into());
-                return Err(TrainError::NonFiniteLoss {
-                    epoch: epoch + 1,
-                    batch: bi + 1,
-                    value,
-                    kept,
-                });
+                return Err(non_finite(run, epoch, bi, value));
             }
             let mut gp = step.grads;
             clip_global_norm(&model, &mut gp, cfg.clip_global_norm);
@@ -237,17 +252,8 @@ pub fn train(
         // A run that averages its weights is scored, and kept as `best`, by the average.
         let scored = average.clone().unwrap_or_else(|| model.valid());
         let (val_ade, val_fde) = validate(&scored, cfg, val_recs, &val_w, &protocol, &infer)?;
-        if let Some(b) = bar.as_ref().filter(|_| opts.bars.is_some()) {
-            // Side by side with other runs: the summary goes to the run's log line instead.
-            b.finish_and_clear();
-        } else if let Some(b) = &bar {
-            b.finish_with_message(format!(
-                "NLL {:.3} val ADE {}",
-                loss_sum / loss_n.max(1.0),
-                val_ade
-                    .map(|v| format!("{v:.3} m"))
-                    .unwrap_or_else(|| "-".into())
-            ));
+        if let Some(b) = &bar {
+            finish_bar(b, opts, loss_sum / loss_n.max(1.0), val_ade);
         }
         state.history.push(EpochRecord {
             epoch: epoch + 1,
@@ -272,6 +278,35 @@ pub fn train(
         windows_per_s: (train_secs > 0.0).then(|| trained_windows as f64 / train_secs),
         model,
     })
+}
+
+/// The error of a non-finite loss at batch `bi` of `epoch` (both 0-based), naming the last good
+/// checkpoint, which stays on disk.
+fn non_finite(run: &Path, epoch: usize, bi: usize, value: f32) -> TrainError {
+    let kept = checkpoint::resolve(run, "last")
+        .map(|d| d.display().to_string())
+        .unwrap_or_else(|| "(none: no epoch had finished)".into());
+    TrainError::NonFiniteLoss {
+        epoch: epoch + 1,
+        batch: bi + 1,
+        value,
+        kept,
+    }
+}
+
+/// Ends an epoch's bar: with the epoch's NLL and validation ADE, or cleared when it runs beside
+/// other runs' bars (the summary then goes to the run's log line).
+fn finish_bar(b: &indicatif::ProgressBar, opts: &TrainOptions, nll: f64, val_ade: Option<f64>) {
+    if opts.bars.is_some() {
+        b.finish_and_clear();
+    } else {
+        b.finish_with_message(format!(
+            "NLL {nll:.3} val ADE {}",
+            val_ade
+                .map(|v| format!("{v:.3} m"))
+                .unwrap_or_else(|| "-".into())
+        ));
+    }
 }
 
 /// The progress bar of one epoch's `batches`.
