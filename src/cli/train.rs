@@ -96,6 +96,21 @@ fn at_least_one(flag: &str, value: usize, what: &str) -> Result<usize, super::Us
     Ok(value)
 }
 
+/// `value` if `ok(value)`, else the usage error naming `flag`, the value and what was expected.
+fn checked(
+    flag: &str,
+    value: f64,
+    ok: impl Fn(f64) -> bool,
+    what: &str,
+) -> Result<f64, super::UsageError> {
+    if !ok(value) {
+        return Err(super::UsageError(format!(
+            "{flag}: found {value}, expected {what}"
+        )));
+    }
+    Ok(value)
+}
+
 /// `cfg` with the command line's overrides of its preset, or the usage error of the first bad
 /// one.
 fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
@@ -112,13 +127,13 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
         cfg.train_windows_per_epoch = (w > 0).then_some(w);
     }
     if let Some(p) = a.feed_predicted {
-        if !(0.0..=1.0).contains(&p) {
-            return Err(super::UsageError(format!(
-                "--feed-predicted: found {p}, expected a probability between 0 and 1"
-            ))
-            .into());
-        }
-        cfg.feed_predicted = p;
+        let probability = |p: f64| (0.0..=1.0).contains(&p);
+        cfg.feed_predicted = checked(
+            "--feed-predicted",
+            p,
+            probability,
+            "a probability between 0 and 1",
+        )?;
     }
     if let Some(k) = a.feed_anneal_epochs {
         if k > 0 && cfg.feed_predicted <= 0.0 {
@@ -131,21 +146,13 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
         cfg.feed_anneal_epochs = k;
     }
     if let Some(lr) = a.lr {
-        if !(lr.is_finite() && lr > 0.0) {
-            return Err(super::UsageError(format!(
-                "--lr: found {lr}, expected a learning rate above 0"
-            ))
-            .into());
-        }
-        cfg.lr = lr;
+        let positive = |lr: f64| lr.is_finite() && lr > 0.0;
+        cfg.lr = checked("--lr", lr, positive, "a learning rate above 0")?;
     }
     if let Some(f) = a.lr_decay_to {
-        if !(f > 0.0 && f <= 1.0) {
-            return Err(super::UsageError(format!(
-                "--lr-decay-to: found {f}, expected a share of the learning rate, 0 < F ≤ 1"
-            ))
-            .into());
-        }
+        let share = |f: f64| f > 0.0 && f <= 1.0;
+        let what = "a share of the learning rate, 0 < F ≤ 1";
+        let f = checked("--lr-decay-to", f, share, what)?;
         // 1: a constant rate, written as no decay (the config of runs before the decay existed,
         // so they can be resumed and reproduced at `default`).
         cfg.lr_decay_to = (f < 1.0).then_some(f);
@@ -157,21 +164,14 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
         cfg.forecaster.normalise_inputs = n;
     }
     if let Some(w) = a.displacement_loss {
-        if !(w.is_finite() && w >= 0.0) {
-            return Err(super::UsageError(format!(
-                "--displacement-loss: found {w}, expected a weight of at least 0"
-            ))
-            .into());
-        }
-        cfg.displacement_loss = w;
+        let weight = |w: f64| w.is_finite() && w >= 0.0;
+        let what = "a weight of at least 0";
+        cfg.displacement_loss = checked("--displacement-loss", w, weight, what)?;
     }
     if let Some(d) = a.weight_average {
-        if !(0.0..1.0).contains(&d) {
-            return Err(super::UsageError(format!(
-                "--weight-average: found {d}, expected a decay per step, 0 ≤ D < 1 (0: off)"
-            ))
-            .into());
-        }
+        let decay = |d: f64| (0.0..1.0).contains(&d);
+        let what = "a decay per step, 0 ≤ D < 1 (0: off)";
+        let d = checked("--weight-average", d, decay, what)?;
         cfg.weight_average = (d > 0.0).then_some(d);
     }
     Ok(())

@@ -321,20 +321,7 @@ fn cv_shift(out: Tensor<2>, disp: Tensor<2>) -> Tensor<2> {
 /// `out [S, M, 5]` raw head outputs, `target [S, M, 2]` displacements, `mask [M]` 1 for present
 /// agents. Per element: `log(2π σx σy √(1−ρ²)) + z / (2(1−ρ²))` with
 /// `z = dx²/σx² + dy²/σy² − 2ρ dx dy / (σx σy)`, `dx = x − μx`.
-/// The mean Euclidean distance between the predicted means `out[.., 0..2]` and `target` over the
-/// agents `mask` marks, over all steps: with targets measured from the model's own rollout (P =
-/// 1 scheduled sampling) the per-step term of the deterministic ADE. The square root is taken
-/// of the squared distance plus 1e-6 m², so its gradient stays finite at a zero error.
-pub fn displacement_error(out: Tensor<3>, target: Tensor<3>, mask: Tensor<1>) -> Tensor<1> {
-    let [s, m, _] = out.dims();
-    let mu = out.narrow(2, 0, 2);
-    let d = (target - mu).square().sum_dim(2).add_scalar(1e-6).sqrt();
-    let mask3 = mask.reshape([1, m, 1]).expand([s, m, 1]);
-    (d * mask3.clone()).sum() / mask3.sum().clamp_min(1.0)
-}
-
 pub fn gaussian_nll(out: Tensor<3>, target: Tensor<3>, mask: Tensor<1>) -> Tensor<1> {
-    let [s, m, _] = out.dims();
     let p = out.chunk(5, 2);
     let t = target.chunk(2, 2);
     let (mx, my, lsx, lsy, r) = (
@@ -356,7 +343,23 @@ pub fn gaussian_nll(out: Tensor<3>, target: Tensor<3>, mask: Tensor<1>) -> Tenso
         + one_m.clone().log() * 0.5
         + (2.0 * std::f64::consts::PI).ln()
         + z / (one_m * 2.0);
+    masked_mean(nll, mask)
+}
+
+/// The mean Euclidean distance between the predicted means `out[.., 0..2]` and `target` over the
+/// agents `mask` marks, over all steps: with targets measured from the model's own rollout (P =
+/// 1 scheduled sampling) the per-step term of the deterministic ADE. The square root is taken
+/// of the squared distance plus 1e-6 m², so its gradient stays finite at a zero error.
+pub fn displacement_error(out: Tensor<3>, target: Tensor<3>, mask: Tensor<1>) -> Tensor<1> {
+    let mu = out.narrow(2, 0, 2);
+    let d = (target - mu).square().sum_dim(2).add_scalar(1e-6).sqrt();
+    masked_mean(d, mask)
+}
+
+/// The mean of `per_agent_step [S, M, 1]` over the steps of the agents `mask [M]` marks.
+fn masked_mean(per_agent_step: Tensor<3>, mask: Tensor<1>) -> Tensor<1> {
+    let [s, m, _] = per_agent_step.dims();
     let mask3 = mask.reshape([1, m, 1]).expand([s, m, 1]);
-    let total = (nll * mask3.clone()).sum();
+    let total = (per_agent_step * mask3.clone()).sum();
     total / mask3.sum().clamp_min(1.0)
 }

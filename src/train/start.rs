@@ -92,16 +92,19 @@ pub(super) fn start_or_resume(
                 checkpoint::verify(&dir, cfg, true)?;
                 let model = checkpoint::load_model(&dir, cfg, info.input_scale.as_ref(), device)?;
                 optim = checkpoint::load_optimizer(&dir, optim)?;
-                let average = match cfg.weight_average {
-                    Some(_) => Some(checkpoint::load_weights(
-                        &dir,
-                        "average.bpk",
-                        cfg,
-                        info.input_scale.as_ref(),
-                        &backend::device(),
-                    )?),
-                    None => None,
-                };
+                let scale = info.input_scale.as_ref();
+                let average = cfg
+                    .weight_average
+                    .map(|_| {
+                        checkpoint::load_weights(
+                            &dir,
+                            "average.bpk",
+                            cfg,
+                            scale,
+                            &backend::device(),
+                        )
+                    })
+                    .transpose()?;
                 let state: TrainState = checkpoint::read_json(&dir.join("state.json"))?;
                 if let Some(best) = checkpoint::resolve(run, "best") {
                     checkpoint::verify(&best, cfg, false)?;
