@@ -93,6 +93,7 @@ fn bench(c: &mut Criterion) {
         obstacles: true,
         lambda_m: cfg.forecaster.lambda_m,
         displacement_loss: cfg.displacement_loss,
+        obstacle_loss: cfg.obstacle_loss,
         protocol: &p,
         device: &dev,
     };

@@ -206,6 +206,7 @@ fn shards_give_the_one_pass_gradient_and_weights_independent_of_threads() {
         obstacles: true,
         lambda_m: cfg.forecaster.lambda_m,
         displacement_loss: cfg.displacement_loss,
+        obstacle_loss: cfg.obstacle_loss,
         protocol: &p,
         device: &dev,
     };

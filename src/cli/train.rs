@@ -79,6 +79,11 @@ pub struct TrainArgs {
     /// each step; 0: the NLL alone, every preset's).
     #[arg(long)]
     pub displacement_loss: Option<f64>,
+    /// Add an obstacle term, times this weight, to the training loss: the mean depth (m) of the
+    /// predicted positions inside the 0.2 m body-radius margin of an obstacle, where the true
+    /// position is clear of it (0: no term).
+    #[arg(long)]
+    pub obstacle_loss: Option<f64>,
     /// Average the weights: validate and keep as `best` an exponential moving average of the
     /// weights with this decay per optimizer step (0 < D < 1, e.g. 0.99; 0: the weights
     /// themselves, every preset's).
@@ -167,6 +172,11 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
         let weight = |w: f64| w.is_finite() && w >= 0.0;
         let what = "a weight of at least 0";
         cfg.displacement_loss = checked("--displacement-loss", w, weight, what)?;
+    }
+    if let Some(w) = a.obstacle_loss {
+        let weight = |w: f64| w.is_finite() && w >= 0.0;
+        let what = "a weight of at least 0";
+        cfg.obstacle_loss = checked("--obstacle-loss", w, weight, what)?;
     }
     if let Some(d) = a.weight_average {
         let decay = |d: f64| (0.0..1.0).contains(&d);

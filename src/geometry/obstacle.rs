@@ -253,6 +253,35 @@ impl Obstacle {
         best
     }
 
+    /// The boundary point nearest to `p` and the signed distance to it: negative when `p` is
+    /// inside a solid obstacle (unlike [`Obstacle::nearest_point`], which answers `p` itself
+    /// there). For the obstacle term of the training loss, which needs the way out of an
+    /// obstacle as well as the way into one. Solid obstacles have one part, so an inside point's
+    /// nearest boundary point is on the outline.
+    pub fn boundary_point(&self, p: Point) -> (Point, f64) {
+        let q = v(p);
+        let mut best = ([f64::NAN, f64::NAN], f64::INFINITY);
+        for part in &self.parts {
+            let proj = match &part.shape {
+                PartShape::Ball(s) => s.project_point(&part.pose, q, false),
+                PartShape::Cuboid(s) => s.project_point(&part.pose, q, false),
+                PartShape::Polyline(s) | PartShape::SolidPolygon(s, _) => {
+                    s.project_point(&part.pose, q, false)
+                }
+            };
+            let np = [proj.point.x as f64, proj.point.y as f64];
+            let d = ((np[0] - p[0]).powi(2) + (np[1] - p[1]).powi(2)).sqrt();
+            if d < best.1 {
+                best = (np, d);
+            }
+        }
+        if self.contains(p) {
+            (best.0, -best.1)
+        } else {
+            best
+        }
+    }
+
     /// Whether a disc of `radius_m` swept from `a` to `b` touches the obstacle (distance from the
     /// segment to the shape ≤ radius; a segment starting inside a solid obstacle also counts).
     pub fn swept_disc_hits(&self, a: Point, b: Point, radius_m: f64) -> bool {
@@ -404,6 +433,35 @@ mod tests {
         assert!(o.contains([1.2, 1.0]));
         assert!(!o.contains([1.6, 1.0]));
         assert!((o.distance([3.0, 1.0]) - 1.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn boundary_point_is_signed_and_on_the_outline() {
+        let o = lamp([1.0, 1.0], 0.5);
+        let (np, d) = o.boundary_point([1.2, 1.0]);
+        assert!((d + 0.3).abs() < 1e-5, "{d}");
+        assert!(
+            (np[0] - 1.5).abs() < 1e-5 && (np[1] - 1.0).abs() < 1e-5,
+            "{np:?}"
+        );
+        let (np, d) = o.boundary_point([2.0, 1.0]);
+        assert!(
+            (d - 0.5).abs() < 1e-5 && (np[0] - 1.5).abs() < 1e-5,
+            "{d} {np:?}"
+        );
+        let square = Obstacle::new(
+            ObstacleKind::Building,
+            "b".into(),
+            Geometry::Polygon {
+                points: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]],
+            },
+            None,
+        );
+        let (np, d) = square.boundary_point([1.9, 1.0]);
+        assert!(
+            (d + 0.1).abs() < 1e-5 && (np[0] - 2.0).abs() < 1e-5,
+            "{d} {np:?}"
+        );
     }
 
     #[test]

@@ -356,6 +356,24 @@ pub fn displacement_error(out: Tensor<3>, target: Tensor<3>, mask: Tensor<1>) ->
     masked_mean(d, mask)
 }
 
+/// The mean penetration of the predicted positions into the obstacles' body-radius margin, over
+/// the steps of the agents `mask [M]` marks (metres): per (step, agent) `max(0, c − n·μ)`, where
+/// `n [S, M, 2]` is the outward normal of the nearest obstacle at the predicted position, in the
+/// head's frame, and `c [S, M, 1]` the body radius less the signed distance of the position the
+/// step starts from along it (`train::obstacle_loss`). So `c − n·μ` is the body radius less the
+/// signed distance of the predicted position, linearised at the predicted value (exact for a
+/// flat boundary); `n` and `c` are zero where no term applies.
+pub fn obstacle_penetration(
+    out: Tensor<3>,
+    normal: Tensor<3>,
+    offset: Tensor<3>,
+    mask: Tensor<1>,
+) -> Tensor<1> {
+    let mu = out.narrow(2, 0, 2);
+    let reach = (mu * normal).sum_dim(2);
+    masked_mean((offset - reach).clamp_min(0.0), mask)
+}
+
 /// The mean of `per_agent_step [S, M, 1]` over the steps of the agents `mask [M]` marks.
 fn masked_mean(per_agent_step: Tensor<3>, mask: Tensor<1>) -> Tensor<1> {
     let [s, m, _] = per_agent_step.dims();

@@ -109,6 +109,15 @@ pub struct TrainConfig {
     /// [`displacement_error`]: crate::model::forecaster::displacement_error
     #[serde(default, skip_serializing_if = "is_zero_f64")]
     pub displacement_loss: f64,
+    /// Weight of the obstacle term in the training loss: + w · the mean depth (m) of the
+    /// predicted positions inside the body-radius margin (0.2 m, the collision metric's) of an
+    /// obstacle, at the steps whose true position is clear of it ([`obstacle_penetration`],
+    /// `train::obstacle_loss`). 0: no term (runs written before this field existed; not
+    /// written when 0, so their config JSON and `config_sha256` are unchanged).
+    ///
+    /// [`obstacle_penetration`]: crate::model::forecaster::obstacle_penetration
+    #[serde(default, skip_serializing_if = "is_zero_f64")]
+    pub obstacle_loss: f64,
     /// Weight averaging: the decay d of an exponential moving average of the weights, updated
     /// after every optimizer step (average ← d · average + (1 − d) · weights; `train::average`).
     /// The average is what is validated each epoch and kept as `best`; `last` keeps both. `None`:
@@ -194,6 +203,7 @@ impl TrainConfig {
             lr_decay_to: None,
             shards: 1,
             displacement_loss: 0.0,
+            obstacle_loss: 0.0,
             weight_average: None,
             seed: 42,
         };

@@ -215,6 +215,7 @@ pub fn train(
             obstacles: cfg.forecaster.obstacles,
             lambda_m: cfg.forecaster.lambda_m,
             displacement_loss: cfg.displacement_loss,
+            obstacle_loss: cfg.obstacle_loss,
             protocol: &protocol,
             device: &device,
         };

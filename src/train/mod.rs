@@ -4,13 +4,15 @@
 //! Gaussian NLL, Adam, global-norm clipping, rotation augmentation, validation ADE each epoch,
 //! best checkpoint, early stopping), `start` a run's beginning (`run.json`, a fresh model or
 //! the resumed one, the loss curve files), `checkpoint` the directory layout, `average` the
-//! optional moving average of the weights.
+//! optional moving average of the weights, `obstacle_loss` the optional obstacle term of the
+//! loss.
 
 pub mod average;
 pub mod checkpoint;
 pub mod config;
 pub mod lock;
 pub mod r#loop;
+pub mod obstacle_loss;
 pub mod shards;
 mod start;
 pub mod step;

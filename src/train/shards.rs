@@ -19,12 +19,13 @@ use burn::optim::GradientsParams;
 use burn::tensor::{Tensor, TensorData};
 
 use super::TrainError;
+use super::obstacle_loss::{OBSTACLE_MARGIN_M, obstacle_term};
 use super::step::training_forward;
 use crate::data::{Protocol, Recording, Window};
 use crate::model::Forecaster;
 use crate::model::backend::Device;
 use crate::model::batch::{Batch, GraphWindow, batch_data};
-use crate::model::forecaster::{displacement_error, gaussian_nll};
+use crate::model::forecaster::{displacement_error, gaussian_nll, obstacle_penetration};
 
 /// The batch's windows as `shards` contiguous parts (fewer when the batch has fewer windows) of
 /// about equal cost, the cost of a window being its agents' count squared (the spatial edges
@@ -125,6 +126,8 @@ pub struct ShardInputs<'a> {
     pub lambda_m: f64,
     /// Weight of the displacement error beside the NLL (`TrainConfig::displacement_loss`).
     pub displacement_loss: f64,
+    /// Weight of the obstacle term (`TrainConfig::obstacle_loss`).
+    pub obstacle_loss: f64,
     pub protocol: &'a Protocol,
     pub device: &'a Device,
 }
@@ -162,11 +165,24 @@ fn shard_pass(
         inp.device,
     );
     let nll = gaussian_nll(out.clone(), target.clone(), mask.clone());
-    let objective = if inp.displacement_loss > 0.0 {
-        nll.clone() + displacement_error(out, target, mask).mul_scalar(inp.displacement_loss)
-    } else {
-        nll.clone()
-    };
+    let mut objective = nll.clone();
+    if inp.obstacle_loss > 0.0 {
+        let term = obstacle_term(
+            &gws,
+            &free,
+            &out,
+            data.dims,
+            p,
+            OBSTACLE_MARGIN_M,
+            inp.device,
+        )?;
+        let depth = obstacle_penetration(out.clone(), term.normal, term.offset, mask.clone());
+        objective = objective + depth.mul_scalar(inp.obstacle_loss);
+    }
+    if inp.displacement_loss > 0.0 {
+        objective =
+            objective + displacement_error(out, target, mask).mul_scalar(inp.displacement_loss);
+    }
     Ok(Some(BatchGradient {
         // The NLL alone is reported (the loss curve's `train_nll`), whatever is minimised.
         loss: nll.into_scalar(),

@@ -63,6 +63,15 @@ pub fn clip_global_norm<M: Module>(module: &M, grads: &mut GradientsParams, max_
     norm
 }
 
+/// The position a mean displacement `mu` (the head's, in the window's frame rotated by
+/// `angle_rad`) leads to from `from`: what scheduled sampling feeds back. The rounding (through
+/// `f32`) is the rollout's, so the obstacle term finds the same positions.
+pub fn fed_position(from: Point, mu: [f32; 2], angle_rad: f64) -> Point {
+    // The head works in the window's rotated frame: back to the world frame.
+    let d = rot(-angle_rad, [mu[0] as f64, mu[1] as f64]);
+    [from[0] + d[0] as f64, from[1] + d[1] as f64]
+}
+
 /// The training forward pass of one batch: the head outputs of the 12 predicted steps
 /// `[pred, B·N, 5]` and their targets `[pred, B·N, 2]`.
 ///
@@ -132,9 +141,7 @@ pub fn training_forward(
                 }
                 for i in 0..w.agents() {
                     let r = (bi * n + i) * 5;
-                    // The head works in the window's rotated frame: back to the world frame.
-                    let d = rot(-w.angle_rad, [mu[r] as f64, mu[r + 1] as f64]);
-                    next[bi][i] = [cur[bi][i][0] + d[0] as f64, cur[bi][i][1] + d[1] as f64];
+                    next[bi][i] = fed_position(cur[bi][i], [mu[r], mu[r + 1]], w.angle_rad);
                 }
             }
             let f = step_features(gws, dims, &next, Some(&cur), lambda_m);

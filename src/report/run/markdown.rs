@@ -175,6 +175,23 @@ fn stats_table(r: &RunReport) -> String {
     s
 }
 
+/// The terms the training loss adds to the NLL, as the config line says them ("" for the NLL
+/// alone).
+fn loss_terms(c: &crate::train::TrainConfig) -> String {
+    let mut terms = Vec::new();
+    if c.displacement_loss > 0.0 {
+        terms.push(format!("{} × displacement error (m)", c.displacement_loss));
+    }
+    if c.obstacle_loss > 0.0 {
+        terms.push(format!("{} × obstacle-margin depth (m)", c.obstacle_loss));
+    }
+    if terms.is_empty() {
+        String::new()
+    } else {
+        format!(", loss NLL + {}", terms.join(" + "))
+    }
+}
+
 fn runs_table(r: &RunReport) -> String {
     if r.runs.is_empty() {
         return "No learned model was run.\n".into();
@@ -219,14 +236,7 @@ fn runs_table(r: &RunReport) -> String {
             c.clip_global_norm,
             c.rotate,
             c.feed_predicted,
-            if c.displacement_loss > 0.0 {
-                format!(
-                    ", loss NLL + {} × displacement error (m)",
-                    c.displacement_loss
-                )
-            } else {
-                String::new()
-            },
+            loss_terms(c),
             c.weight_average
                 .map(|d| format!(", weights averaged (decay {d} per step)"))
                 .unwrap_or_default(),
