@@ -5,9 +5,9 @@ use burn::tensor::{Tensor, TensorData};
 use crowdbench::model::ModelName;
 use crowdbench::model::backend;
 use crowdbench::model::forecaster::displacement_error;
-use crowdbench::train::{Preset, TrainConfig, TrainOptions, train};
+use crowdbench::train::{Preset, TrainConfig};
 
-use crate::train::{data, tiny_config, train_one_epoch_then_resume, weights};
+use crate::train::{a_loss_term_changes_the_steps_and_resumes, data, tiny_config};
 
 /// Two steps, three agents, the third masked out: the mean of the four distances of the first
 /// two agents, whatever the σ and ρ outputs and the masked agent's error.
@@ -42,25 +42,8 @@ fn the_displacement_loss_changes_the_steps_resumes_and_is_recorded_only_when_on(
     let (tr, va) = data();
     let mut cfg = tiny_config(ModelName::Hho);
     cfg.feed_predicted = 1.0;
-    let dir = tempfile::tempdir().expect("tempdir");
-    let (plain, with, resumed) = (
-        dir.path().join("plain"),
-        dir.path().join("with"),
-        dir.path().join("resumed"),
-    );
-    train(&cfg, &tr, &va, &plain, &TrainOptions::default()).expect("train plain");
-    cfg.displacement_loss = 2.0;
-    train(&cfg, &tr, &va, &with, &TrainOptions::default()).expect("train with");
-    assert_ne!(
-        weights(&plain),
-        weights(&with),
-        "the term changes the steps"
-    );
-    train_one_epoch_then_resume(&cfg, &tr, &va, &resumed);
-    assert_eq!(weights(&with), weights(&resumed), "resumed: same weights");
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(with.join("run.json")).expect("run.json"))
-            .expect("json");
+    let run =
+        a_loss_term_changes_the_steps_and_resumes(&cfg, |c| c.displacement_loss = 2.0, &tr, &va);
     assert_eq!(run["config"]["displacement_loss"], 2.0, "{run}");
     for preset in [Preset::Quick, Preset::Default, Preset::Long, Preset::Paper] {
         let c = TrainConfig::preset(preset, ModelName::Hho).expect("learned");

@@ -20,6 +20,7 @@ mod limits;
 mod lr_decay;
 mod model;
 mod model_util;
+mod obstacle_loss;
 mod run;
 mod run_dir;
 mod sampling;

@@ -234,6 +234,22 @@ impl Obstacle {
         if self.contains(p) {
             return (p, 0.0);
         }
+        self.nearest_on_boundary(p)
+    }
+
+    /// The boundary point nearest to `p` and the signed distance to it: negative when `p` is
+    /// inside a solid obstacle (unlike [`Obstacle::nearest_point`], which answers `p` itself
+    /// there). For the obstacle term of the training loss, which needs the way out of an
+    /// obstacle as well as the way into one. Solid obstacles have one part, so an inside point's
+    /// nearest boundary point is on the outline.
+    pub fn boundary_point(&self, p: Point) -> (Point, f64) {
+        let (b, d) = self.nearest_on_boundary(p);
+        if self.contains(p) { (b, -d) } else { (b, d) }
+    }
+
+    /// The point of the parts' outlines nearest to `p`, and its distance (NaN and infinity for
+    /// an obstacle without parts).
+    fn nearest_on_boundary(&self, p: Point) -> (Point, f64) {
         let q = v(p);
         let mut best = ([f64::NAN, f64::NAN], f64::INFINITY);
         for part in &self.parts {
@@ -251,35 +267,6 @@ impl Obstacle {
             }
         }
         best
-    }
-
-    /// The boundary point nearest to `p` and the signed distance to it: negative when `p` is
-    /// inside a solid obstacle (unlike [`Obstacle::nearest_point`], which answers `p` itself
-    /// there). For the obstacle term of the training loss, which needs the way out of an
-    /// obstacle as well as the way into one. Solid obstacles have one part, so an inside point's
-    /// nearest boundary point is on the outline.
-    pub fn boundary_point(&self, p: Point) -> (Point, f64) {
-        let q = v(p);
-        let mut best = ([f64::NAN, f64::NAN], f64::INFINITY);
-        for part in &self.parts {
-            let proj = match &part.shape {
-                PartShape::Ball(s) => s.project_point(&part.pose, q, false),
-                PartShape::Cuboid(s) => s.project_point(&part.pose, q, false),
-                PartShape::Polyline(s) | PartShape::SolidPolygon(s, _) => {
-                    s.project_point(&part.pose, q, false)
-                }
-            };
-            let np = [proj.point.x as f64, proj.point.y as f64];
-            let d = ((np[0] - p[0]).powi(2) + (np[1] - p[1]).powi(2)).sqrt();
-            if d < best.1 {
-                best = (np, d);
-            }
-        }
-        if self.contains(p) {
-            (best.0, -best.1)
-        } else {
-            best
-        }
     }
 
     /// Whether a disc of `radius_m` swept from `a` to `b` touches the obstacle (distance from the

@@ -226,12 +226,22 @@ impl TrainConfig {
             // 4 epochs (patience 4): lower best validation ADE for hho_cv on the five val parts
             // (README, "Displacement error in the loss"). The plain head keeps the NLL alone
             // (no gain at weights 1 and 4) and patience 2, so its runs are unchanged.
+            //
+            // hho_cv adds the obstacle term (weight 160): on the five val parts fewer obstacle
+            // collisions than without it and than hh_cv on every one, at a mean validation ADE
+            // 0.001 m higher (README, "Obstacles in the loss"). The models without obstacle
+            // edges, and the plain H-H-O, keep none.
             Preset::Default => TrainConfig {
                 epochs: 4,
                 batch_size: 4,
                 max_pairs: 16_384,
                 patience: if cv_origin { 4 } else { 2 },
                 displacement_loss: if cv_origin { 4.0 } else { 0.0 },
+                obstacle_loss: if model == ModelName::HhoCv {
+                    160.0
+                } else {
+                    0.0
+                },
                 train_windows_per_epoch: Some(1200),
                 val_windows: Some(200),
                 feed_predicted: 1.0,
