@@ -7,7 +7,7 @@ use crowdbench::model::backend;
 use crowdbench::model::forecaster::displacement_error;
 use crowdbench::train::{Preset, TrainConfig};
 
-use crate::train::{a_loss_term_changes_the_steps_and_resumes, data, tiny_config};
+use crate::train::{an_option_changes_the_steps_and_resumes, data, tiny_config};
 
 /// Two steps, three agents, the third masked out: the mean of the four distances of the first
 /// two agents, whatever the σ and ρ outputs and the masked agent's error.
@@ -43,7 +43,7 @@ fn the_displacement_loss_changes_the_steps_resumes_and_is_recorded_only_when_on(
     let mut cfg = tiny_config(ModelName::Hho);
     cfg.feed_predicted = 1.0;
     let run =
-        a_loss_term_changes_the_steps_and_resumes(&cfg, |c| c.displacement_loss = 2.0, &tr, &va);
+        an_option_changes_the_steps_and_resumes(&cfg, |c| c.displacement_loss = 2.0, &tr, &va);
     assert_eq!(run["config"]["displacement_loss"], 2.0, "{run}");
     for preset in [Preset::Quick, Preset::Default, Preset::Long, Preset::Paper] {
         let c = TrainConfig::preset(preset, ModelName::Hho).expect("learned");

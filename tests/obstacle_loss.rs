@@ -9,7 +9,7 @@ use crowdbench::model::forecaster::obstacle_penetration;
 use crowdbench::train::{Preset, TrainConfig};
 
 use crate::model_util::disc;
-use crate::train::{a_loss_term_changes_the_steps_and_resumes, data, tiny_config};
+use crate::train::{an_option_changes_the_steps_and_resumes, data, tiny_config};
 
 /// The training data of `train::data` with thin posts between its lanes (every 2 m along each
 /// lane, 0.5 m off it): the walkers' true positions weave about their lanes and pass them,
@@ -75,7 +75,7 @@ fn the_obstacle_loss_changes_the_steps_resumes_and_is_recorded_only_when_on() {
     let (tr, va) = data_with_posts();
     let mut cfg = tiny_config(ModelName::HhoCv);
     cfg.feed_predicted = 1.0;
-    let run = a_loss_term_changes_the_steps_and_resumes(&cfg, |c| c.obstacle_loss = 50.0, &tr, &va);
+    let run = an_option_changes_the_steps_and_resumes(&cfg, |c| c.obstacle_loss = 50.0, &tr, &va);
     assert_eq!(run["config"]["obstacle_loss"], 50.0, "{run}");
     // Only hho_cv at `default` and `long` (which inherits it) has the term.
     for preset in [Preset::Quick, Preset::Default, Preset::Long, Preset::Paper] {

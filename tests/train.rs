@@ -40,12 +40,12 @@ pub fn train_one_epoch_then_resume(
     train(cfg, train_recs, val_recs, run, &resume).expect("resume");
 }
 
-/// Trains `cfg` as it is and with `term` applied, then the latter again in two sessions: the term
-/// must change the weights, and the resumed run must end at the uninterrupted one's weights.
-/// Returns the `run.json` of the run with the term.
-pub fn a_loss_term_changes_the_steps_and_resumes(
+/// Trains `cfg` as it is and with `option` applied (a loss term, a schedule), then the latter
+/// again in two sessions: the option must change the weights, and the resumed run must end at
+/// the uninterrupted one's weights. Returns the `run.json` of the run with the option.
+pub fn an_option_changes_the_steps_and_resumes(
     cfg: &TrainConfig,
-    term: impl Fn(&mut TrainConfig),
+    option: impl Fn(&mut TrainConfig),
     train_recs: &[Recording],
     val_recs: &[Recording],
 ) -> serde_json::Value {
@@ -57,12 +57,12 @@ pub fn a_loss_term_changes_the_steps_and_resumes(
     );
     train(cfg, train_recs, val_recs, &plain, &TrainOptions::default()).expect("train plain");
     let mut cfg = cfg.clone();
-    term(&mut cfg);
+    option(&mut cfg);
     train(&cfg, train_recs, val_recs, &with, &TrainOptions::default()).expect("train with");
     assert_ne!(
         weights(&plain),
         weights(&with),
-        "the term changes the steps"
+        "the option changes the steps"
     );
     train_one_epoch_then_resume(&cfg, train_recs, val_recs, &resumed);
     assert_eq!(weights(&with), weights(&resumed), "resumed: same weights");

@@ -168,15 +168,16 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     if let Some(n) = a.normalise_inputs {
         cfg.forecaster.normalise_inputs = n;
     }
+    // The two loss terms' weights: finite, at least 0 (0: the term is off).
+    let weight = |flag: &str, w: f64| {
+        let ok = |w: f64| w.is_finite() && w >= 0.0;
+        checked(flag, w, ok, "a weight of at least 0")
+    };
     if let Some(w) = a.displacement_loss {
-        let weight = |w: f64| w.is_finite() && w >= 0.0;
-        let what = "a weight of at least 0";
-        cfg.displacement_loss = checked("--displacement-loss", w, weight, what)?;
+        cfg.displacement_loss = weight("--displacement-loss", w)?;
     }
     if let Some(w) = a.obstacle_loss {
-        let weight = |w: f64| w.is_finite() && w >= 0.0;
-        let what = "a weight of at least 0";
-        cfg.obstacle_loss = checked("--obstacle-loss", w, weight, what)?;
+        cfg.obstacle_loss = weight("--obstacle-loss", w)?;
     }
     if let Some(d) = a.weight_average {
         let decay = |d: f64| (0.0..1.0).contains(&d);

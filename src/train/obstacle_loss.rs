@@ -43,48 +43,59 @@ pub struct ObstacleTerm {
     pub offset: Tensor<3>,
 }
 
-/// The obstacle nearest to `p` by signed distance (negative inside), if one is within
-/// `radius_m`: its boundary point and the signed distance. Obstacles whose bounds are farther
-/// than `radius_m` are skipped without a parry2d query.
-fn within_margin(obstacles: &[Obstacle], p: Point, radius_m: f64) -> Option<(Point, f64)> {
-    obstacles
-        .iter()
-        .filter(|o| {
-            let [x0, y0, x1, y1] = o.bounds();
-            p[0] >= x0 - radius_m
-                && p[0] <= x1 + radius_m
-                && p[1] >= y0 - radius_m
-                && p[1] <= y1 + radius_m
-        })
-        .map(|o| o.boundary_point(p))
-        .filter(|(b, sd)| *sd < radius_m && b[0].is_finite() && b[1].is_finite())
-        .min_by(|a, b| a.1.total_cmp(&b.1))
+/// A window's obstacles with their bounding boxes (computed once, not per query), and the
+/// margin the term keeps clear.
+struct Margin<'a> {
+    obstacles: &'a [Obstacle],
+    boxes: Vec<[f64; 4]>,
+    radius_m: f64,
 }
 
-/// One (step, agent)'s normal (world frame) and offset, if the term applies: the predicted
-/// position `p` reached from `from` is within the margin and the true position `truth` is not.
-fn constraint(
-    obstacles: &[Obstacle],
-    from: Point,
-    p: Point,
-    truth: Point,
-    radius_m: f64,
-) -> Option<(Point, f64)> {
-    if within_margin(obstacles, truth, radius_m).is_some() {
-        return None;
+impl<'a> Margin<'a> {
+    fn new(obstacles: &'a [Obstacle], radius_m: f64) -> Self {
+        Margin {
+            obstacles,
+            boxes: obstacles.iter().map(|o| o.bounds()).collect(),
+            radius_m,
+        }
     }
-    let (b, sd) = within_margin(obstacles, p, radius_m)?;
-    let (dx, dy) = (p[0] - b[0], p[1] - b[1]);
-    let len = (dx * dx + dy * dy).sqrt();
-    if len < 1e-9 {
-        // On the outline itself: no direction to push along (a measure-zero case).
-        return None;
+
+    /// The obstacle nearest to `p` by signed distance (negative inside), if one is within the
+    /// margin: its boundary point and the signed distance. Obstacles whose boxes are farther
+    /// than the margin are skipped without a parry2d query.
+    fn within(&self, p: Point) -> Option<(Point, f64)> {
+        let r = self.radius_m;
+        self.obstacles
+            .iter()
+            .zip(&self.boxes)
+            .filter(|&(_, &[x0, y0, x1, y1])| {
+                p[0] >= x0 - r && p[0] <= x1 + r && p[1] >= y0 - r && p[1] <= y1 + r
+            })
+            .map(|(o, _)| o.boundary_point(p))
+            .filter(|(b, sd)| *sd < r && b[0].is_finite() && b[1].is_finite())
+            .min_by(|a, b| a.1.total_cmp(&b.1))
     }
-    // p − b points out of the obstacle outside it and into it inside.
-    let sign = if sd < 0.0 { -1.0 } else { 1.0 };
-    let n = [sign * dx / len, sign * dy / len];
-    let offset = radius_m - (n[0] * (from[0] - b[0]) + n[1] * (from[1] - b[1]));
-    Some((n, offset))
+
+    /// One (step, agent)'s normal (world frame) and offset, if the term applies: the predicted
+    /// position `p` reached from `from` is within the margin and the true position `truth` is
+    /// not.
+    fn constraint(&self, from: Point, p: Point, truth: Point) -> Option<(Point, f64)> {
+        if self.within(truth).is_some() {
+            return None;
+        }
+        let (b, sd) = self.within(p)?;
+        let (dx, dy) = (p[0] - b[0], p[1] - b[1]);
+        let len = (dx * dx + dy * dy).sqrt();
+        if len < 1e-9 {
+            // On the outline itself: no direction to push along (a measure-zero case).
+            return None;
+        }
+        // p − b points out of the obstacle outside it and into it inside.
+        let sign = if sd < 0.0 { -1.0 } else { 1.0 };
+        let n = [sign * dx / len, sign * dy / len];
+        let offset = self.radius_m - (n[0] * (from[0] - b[0]) + n[1] * (from[1] - b[1]));
+        Some((n, offset))
+    }
 }
 
 /// The term's constants for the batch `gws` whose forward pass gave `out [pred, B·N, 5]` (the
@@ -108,13 +119,14 @@ pub fn obstacle_term(
     let mut normal = vec![0.0f32; pred * b * n * 2];
     let mut offset = vec![0.0f32; pred * b * n];
     for (bi, w) in gws.iter().enumerate() {
+        let margin = Margin::new(w.obstacles, radius_m);
         for (i, track) in w.positions.iter().enumerate() {
             let mut from = track[obs - 1];
             for s in 0..pred {
                 let k = (s * b + bi) * n + i;
                 let p = fed_position(from, [mu[k * 5], mu[k * 5 + 1]], w.angle_rad);
                 let truth = track[obs + s];
-                if let Some((nw, c)) = constraint(w.obstacles, from, p, truth, radius_m) {
+                if let Some((nw, c)) = margin.constraint(from, p, truth) {
                     normal[2 * k..2 * k + 2].copy_from_slice(&rot(w.angle_rad, nw));
                     offset[k] = c as f32;
                 }
@@ -130,7 +142,7 @@ pub fn obstacle_term(
 
 #[cfg(test)]
 mod tests {
-    use super::{OBSTACLE_MARGIN_M, constraint};
+    use super::{Margin, OBSTACLE_MARGIN_M};
     use crate::eval::score::MetricConfig;
     use crate::geometry::{Geometry, Obstacle, ObstacleKind};
 
@@ -152,14 +164,18 @@ mod tests {
     #[test]
     fn the_penalty_is_the_depth_in_the_margin() {
         let (from, p, truth) = ([-1.5, 0.0], [-0.6, 0.0], [-1.0, 1.0]);
-        let (n, c) = constraint(&post(), from, p, truth, 0.2).expect("within the margin");
+        let (n, c) = Margin::new(&post(), 0.2)
+            .constraint(from, p, truth)
+            .expect("within the margin");
         assert!((n[0] + 1.0).abs() < 1e-6 && n[1].abs() < 1e-6, "{n:?}");
         let mu = [p[0] - from[0], p[1] - from[1]];
         let depth = c - (n[0] * mu[0] + n[1] * mu[1]);
         assert!((depth - 0.1).abs() < 1e-6, "{depth}");
         // Inside the post: the normal still points out, the depth counts the radius too.
         let p = [-0.3, 0.0];
-        let (n, c) = constraint(&post(), from, p, truth, 0.2).expect("inside");
+        let (n, c) = Margin::new(&post(), 0.2)
+            .constraint(from, p, truth)
+            .expect("inside");
         let depth = c - (n[0] * (p[0] - from[0]) + n[1] * (p[1] - from[1]));
         assert!(
             (n[0] + 1.0).abs() < 1e-6 && (depth - 0.4).abs() < 1e-6,
@@ -176,7 +192,15 @@ mod tests {
     #[test]
     fn no_term_when_clear_or_when_the_truth_brushes_the_outline() {
         let from = [-1.5, 0.0];
-        assert!(constraint(&post(), from, [-0.8, 0.0], [-1.0, 1.0], 0.2).is_none());
-        assert!(constraint(&post(), from, [-0.6, 0.0], [-0.65, 0.0], 0.2).is_none());
+        assert!(
+            Margin::new(&post(), 0.2)
+                .constraint(from, [-0.8, 0.0], [-1.0, 1.0])
+                .is_none()
+        );
+        assert!(
+            Margin::new(&post(), 0.2)
+                .constraint(from, [-0.6, 0.0], [-0.65, 0.0])
+                .is_none()
+        );
     }
 }
