@@ -1,5 +1,7 @@
 //! The overlap bound (`social_force.separate_bodies`): the N = 1000 plaza, whose soft rapier
-//! contacts let bodies sink 0.1 m into each other, keeps every pair within 2 cm of touching.
+//! contacts let bodies sink 0.1 m into each other, keeps every pair within 2 cm of touching,
+//! and at most 1 % of its recorded samples (the target) have a neighbour closer than
+//! the 0.4 m of two touching bodies.
 
 use std::path::PathBuf;
 
@@ -27,4 +29,27 @@ fn separated_bodies_do_not_interpenetrate_in_the_densest_plaza() {
     assert!(gap(&hard) >= -0.02, "{}", gap(&hard));
     assert_eq!(hard.stats.obstacle_penetrations, 0);
     assert_eq!(hard.stats.pairwise_overlaps, 0);
+    // What the recording shows: the share of samples whose nearest neighbour is closer than
+    // 0.4 m (every plaza walker has r 0.2 m). Measured: 7.34 % soft; with the bound 2.35 %
+    // when it separated pairs to exactly touching, 0.00 % with its 1 mm skin.
+    let (soft_share, hard_share) = (share_closer_than(&soft, 0.4), share_closer_than(&hard, 0.4));
+    assert!(soft_share > 0.03, "{soft_share}");
+    assert!(hard_share <= 0.01, "{hard_share}");
+}
+
+/// The share of recorded samples with another pedestrian closer than `d_m` in the same frame.
+fn share_closer_than(o: &crowdbench::sim::SimOutput, d_m: f64) -> f64 {
+    let rec = &o.recording;
+    let (mut samples, mut close) = (0usize, 0usize);
+    for (_, range) in rec.frame_ranges() {
+        let rows = &rec.rows[range];
+        for a in rows {
+            samples += 1;
+            let near = rows
+                .iter()
+                .any(|b| b.ped != a.ped && (a.x - b.x).hypot(a.y - b.y) < d_m);
+            close += near as usize;
+        }
+    }
+    close as f64 / samples.max(1) as f64
 }

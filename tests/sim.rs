@@ -354,6 +354,20 @@ fn dataset_loads_like_eth_ucy_and_cvm_scores_it() {
             .unwrap();
     assert_eq!(card["provenance"]["scenario_sha256"], sc.sha256.as_str());
     assert_eq!(card["provenance"]["seed"], sc.seed);
+    assert_eq!(
+        card["provenance"]["simulator_revision"],
+        crowdbench::sim::REVISION
+    );
+    // The cache of `bench run` takes it for this scenario's dataset, and not once the card
+    // names another revision of the simulator (or none, as cards written before it did).
+    assert!(crowdbench::pipeline::simulate::is_current(&ds_dir, &sc));
+    let mut stale = card.clone();
+    stale["provenance"]["simulator_revision"] = serde_json::json!(0);
+    let card_path = ds_dir.join("dataset.json");
+    let original = std::fs::read(&card_path).unwrap();
+    std::fs::write(&card_path, serde_json::to_vec_pretty(&stale).unwrap()).unwrap();
+    assert!(!crowdbench::pipeline::simulate::is_current(&ds_dir, &sc));
+    std::fs::write(&card_path, &original).unwrap();
     assert_eq!(card["statistics"]["run"]["obstacle_penetrations"], 0);
     let eval = Command::new(env!("CARGO_BIN_EXE_bench"))
         .args(["eval", "--model", "cvm", "--dataset"])

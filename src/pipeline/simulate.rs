@@ -31,7 +31,8 @@ pub enum SimStatus {
     },
 }
 
-/// Whether the dataset at `dir` was simulated from exactly this scenario by this version.
+/// Whether the dataset at `dir` was simulated from exactly this scenario by this version and
+/// revision of the simulator ([`crate::sim::REVISION`]).
 pub fn is_current(dir: &Path, sc: &Scenario) -> bool {
     let Ok(ds) = Dataset::open_dir(dir) else {
         return false;
@@ -40,6 +41,9 @@ pub fn is_current(dir: &Path, sc: &Scenario) -> bool {
     let field = |k: &str| p.and_then(|p| p.get(k)).and_then(|v| v.as_str());
     field("scenario_sha256") == Some(sc.sha256.as_str())
         && field("crowdbench_version") == Some(crate::VERSION)
+        && p.and_then(|p| p.get("simulator_revision"))
+            .and_then(|v| v.as_u64())
+            == Some(crate::sim::REVISION)
 }
 
 /// Seconds between progress lines of a simulation when no bar is drawn.

@@ -7,12 +7,21 @@
 //! overlapping pair is moved apart along its line of centres, half the overlap each, in a few
 //! Gauss–Seidel sweeps; a move that would bring a body nearer than its radius to an obstacle is
 //! not made (the obstacle wins). Velocities are left to the next step's forces.
+//!
+//! Pairs are separated to the sum of their radii plus [`SKIN_M`], not to touching: projected
+//! to exactly touching, the N = 1000 plaza's bodies were left overlapping by fractions of a
+//! millimetre (the sweeps' residue, positions stored as f32 by rapier, written to 0.1 mm), so
+//! 2.35 % of its recorded samples had a neighbour closer than 0.4 m although only 0.008 % were
+//! closer than 0.399 m. The skin is far below anything the forces or the metrics resolve.
 
 use super::forces::V2;
 
 /// Sweeps per step; each removes most of what the previous left (three bring the N = 1000
 /// plaza's deepest overlap from about 0.1 m to about a millimetre).
 pub const SWEEPS: usize = 3;
+
+/// Gap the projection leaves between the discs it separates, metres (module doc).
+pub const SKIN_M: f64 = 0.001;
 
 /// Moves overlapping discs apart (module doc). `free(i, p)` says whether disc `i` may stand at
 /// `p` (clear of obstacles). Pairs are found on a grid of cell `2·max radius`; they are visited
@@ -93,7 +102,8 @@ impl Buckets {
     }
 }
 
-/// Moves discs `i` and `j` apart if they overlap; whether anything moved.
+/// Moves discs `i` and `j` apart to [`SKIN_M`] between them if they are closer than half of
+/// it; whether anything moved.
 fn push_apart(
     pos: &mut [V2],
     radius: &[f64],
@@ -103,8 +113,10 @@ fn push_apart(
 ) -> bool {
     let d = [pos[j][0] - pos[i][0], pos[j][1] - pos[i][1]];
     let dist = d[0].hypot(d[1]);
-    let overlap = radius[i] + radius[j] - dist;
-    if overlap <= 0.0 {
+    // Pushed when closer than half the skin beyond touching, so that a pair left at the skin
+    // is not pushed again, sweep after sweep, for the f32 rounding of its positions.
+    let overlap = radius[i] + radius[j] + SKIN_M - dist;
+    if overlap <= 0.5 * SKIN_M {
         return false;
     }
     // Coincident centres: separate along x (deterministic).
@@ -154,14 +166,28 @@ mod tests {
     use super::*;
 
     #[test]
-    fn an_overlapping_pair_is_moved_apart_symmetrically_to_touching() {
+    fn an_overlapping_pair_is_moved_apart_symmetrically_to_the_skin() {
         let mut p = vec![[0.0, 0.0], [0.3, 0.0]];
         assert_eq!(separate(&mut p, &[0.2, 0.2], 1, &|_, _| true), 1);
-        assert!(deepest_overlap(&p, &[0.2, 0.2], 0.4).abs() < 1e-12);
+        assert_eq!(deepest_overlap(&p, &[0.2, 0.2], 0.4), 0.0);
+        let h = 0.05 + SKIN_M / 2.0;
         assert!(
-            (p[0][0] + 0.05).abs() < 1e-12 && (p[1][0] - 0.35).abs() < 1e-12,
+            (p[0][0] + h).abs() < 1e-12 && (p[1][0] - 0.3 - h).abs() < 1e-12,
             "{p:?}"
         );
+    }
+
+    #[test]
+    fn touching_discs_are_moved_to_the_skin_and_discs_beyond_it_are_not() {
+        let mut touching = vec![[0.0, 0.0], [0.4, 0.0]];
+        assert_eq!(separate(&mut touching, &[0.2, 0.2], 1, &|_, _| true), 1);
+        let gap = touching[1][0] - touching[0][0] - 0.4;
+        assert!((gap - SKIN_M).abs() < 1e-12, "{gap}");
+        // Left at the skin, or within its outer half, a pair is not pushed again.
+        assert_eq!(separate(&mut touching, &[0.2, 0.2], 3, &|_, _| true), 0);
+        let mut apart = vec![[0.0, 0.0], [0.4 + 0.6 * SKIN_M, 0.0]];
+        assert_eq!(separate(&mut apart, &[0.2, 0.2], 3, &|_, _| true), 0);
+        assert_eq!(apart, vec![[0.0, 0.0], [0.4 + 0.6 * SKIN_M, 0.0]]);
     }
 
     #[test]
@@ -183,8 +209,8 @@ mod tests {
         // Disc 0 may not move left of x = 0 (a wall); disc 1 overlaps it by 0.1 m.
         let mut p = vec![[0.0, 0.0], [0.3, 0.0]];
         separate(&mut p, &[0.2, 0.2], 1, &|i, q| i != 0 || q[0] >= 0.0);
-        assert!(deepest_overlap(&p, &[0.2, 0.2], 0.4).abs() < 1e-12);
+        assert_eq!(deepest_overlap(&p, &[0.2, 0.2], 0.4), 0.0);
         assert_eq!(p[0], [0.0, 0.0]);
-        assert!((p[1][0] - 0.4).abs() < 1e-12, "{p:?}");
+        assert!((p[1][0] - 0.4 - SKIN_M).abs() < 1e-12, "{p:?}");
     }
 }

@@ -158,6 +158,7 @@ pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> 
         "provenance": {
             "generator": format!("{GENERATOR} (crowdbench social-force simulator, rapier2d 0.36.1)"),
             "crowdbench_version": crate::VERSION,
+            "simulator_revision": crate::sim::REVISION,
             "scenario": sc.name,
             "scenario_file": sc.path.file_name().map(|n| n.to_string_lossy().into_owned()),
             "scenario_sha256": sc.sha256,

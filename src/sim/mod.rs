@@ -39,6 +39,15 @@ pub enum SimError {
 /// at 1.1–1.5 m/s on average even counting the people who stand).
 pub const FROZEN_BELOW_M_S: f64 = 0.1;
 
+/// Revision of the simulator's output, recorded in every dataset it writes
+/// (`provenance.simulator_revision`). Raise it with any change that gives the same scenario and
+/// seed other tracks (the forces, the contacts, the arrivals, the recording): `bench run` reuses
+/// a synthetic dataset only if its card names this revision as well as the scenario's SHA-256
+/// and the crate version, which alone let a changed simulator's caches pass for current.
+/// 1: the overlap bound separates bodies to a 1 mm skin ([`contact::SKIN_M`], 2026-12-18);
+/// datasets written before name no revision.
+pub const REVISION: u64 = 1;
+
 /// Why a finished run cannot be trusted, if it cannot: bodies inside obstacles (the contact
 /// solver lost them: f32 precision far from the origin, or forces beyond its range), or a
 /// crowd with flows that never moved.
