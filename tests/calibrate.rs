@@ -85,15 +85,23 @@ fn calibrating_hotel_writes_a_valid_reproducible_scenario_that_matches_the_fit()
     assert_eq!(std::fs::read(&out).expect("written"), first);
     let v = bench(&["validate", out_s]);
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
-    // Simulated, it walks at the real median walking speed (1.476 m/s) within 5 %, with people
-    // in view as in the real scene within 25 %, and carries BIWI's annotation noise.
+    // Simulated, it walks at the real median walking speed (1.476 m/s) within 7.5 %, with
+    // people in view as in the real scene within 25 %, and carries BIWI's annotation noise;
+    // the fit's miss over its three figures (the sum of |ln(synthetic / real)| that picks its
+    // round) is below 0.3. The kept round trades the figures against each other: 1.496 m/s,
+    // miss 0.237, with bodies separated to touching; 1.550 m/s (+5.0 %), 3.46 people and
+    // standing 0.256, miss 0.248, since the overlap bound's 1 mm skin (sim::REVISION 1).
     let sc = load_scenario(&out).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(sc.real.as_deref(), Some("hotel"));
     assert!(sc.timing.position_noise_m > 0.02 && sc.timing.position_noise_m < 0.04);
     let sim = simulate(&sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
     let got = targets_of(&crowd_stats(&[sim.recording]));
-    assert!((got.walking_p50_m_s / 1.476 - 1.0).abs() < 0.05, "{got:?}");
+    assert!((got.walking_p50_m_s / 1.476 - 1.0).abs() < 0.075, "{got:?}");
     assert!((got.people_per_frame / 3.62 - 1.0).abs() < 0.25, "{got:?}");
+    let miss = (got.walking_p50_m_s / 1.476).ln().abs()
+        + (got.people_per_frame / 3.62).ln().abs()
+        + (got.standing_share / 0.219).ln().abs();
+    assert!(miss < 0.3, "miss {miss}, {got:?}");
 }
 
 #[test]
