@@ -90,7 +90,9 @@ fn calibrating_hotel_writes_a_valid_reproducible_scenario_that_matches_the_fit()
     // the fit's miss over its three figures (the sum of |ln(synthetic / real)| that picks its
     // round) is below 0.3. The kept round trades the figures against each other: 1.496 m/s,
     // miss 0.237, with bodies separated to touching; 1.550 m/s (+5.0 %), 3.46 people and
-    // standing 0.256, miss 0.248, since the overlap bound's 1 mm skin (sim::REVISION 1).
+    // standing 0.256, miss 0.248, with the overlap bound's 1 mm skin (sim::REVISION 1);
+    // 1.547 m/s (+4.8 %), 3.58 people, standing 0.222, miss 0.072, since every pair of
+    // regions with 3 tracks is a flow (29 flows instead of 12).
     let sc = load_scenario(&out).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(sc.real.as_deref(), Some("hotel"));
     assert!(sc.timing.position_noise_m > 0.02 && sc.timing.position_noise_m < 0.04);

@@ -6,9 +6,12 @@
 //! - the **view**: the box of every annotated position; the scenario's bounds;
 //! - **flows**: walkers' first and last positions clustered into entry/exit regions (people
 //!   appear and vanish where the camera's view and the scene let them); one flow per
-//!   (entry, exit) pair with at least [`MIN_FLOW_TRACKS`] tracks and [`MIN_FLOW_SHARE`] of the
-//!   walkers, its Poisson rate from its arrivals over the recording's length (a walking group
-//!   is one arrival);
+//!   (entry, exit) pair with at least [`MIN_FLOW_TRACKS`] tracks, its Poisson rate from its
+//!   arrivals over the recording's length (a walking group is one arrival). Until 2026-12-18
+//!   a flow also needed 2 % of the walkers: on univ that left 255 of the 842 walkers (26 pairs
+//!   of 6–16 tracks) unsimulated, their time in view given to the large flows' rates, and with
+//!   them the shorter trips between neighbouring regions (start-to-end displacement p50
+//!   14.2 m synthetic against 10.5 m real);
 //! - **desired speeds** per flow: mean and spread of the tracks' median walking speeds;
 //! - **walking groups**: companions (side by side for at least 5 samples);
 //! - **waiting**: stops of walkers (speed under the standing threshold for 2 steps or more):
@@ -62,10 +65,8 @@ use avoidance::AvoidanceTrial;
 use regions::{cluster, exit_rect, nearest, rect_of};
 use tracks::{Track, companion_groups, tracks_of};
 
-/// A flow needs at least this many tracks …
+/// A flow needs at least this many tracks.
 pub const MIN_FLOW_TRACKS: usize = 3;
-/// … and this share of all walkers.
-pub const MIN_FLOW_SHARE: f64 = 0.02;
 /// Margin of the bounds around the annotated positions, m.
 pub const VIEW_MARGIN_M: f64 = 0.5;
 /// Leader radius of the entry/exit clustering, as a share of the view's shorter side (at
@@ -231,9 +232,7 @@ pub fn measure(recordings: &[Recording]) -> Measured {
     let time_of = |w: usize| tracks[walkers[w]].duration_s();
     let mut kept_time = 0.0;
     for ((o, _), members) in &pairs {
-        if members.len() < MIN_FLOW_TRACKS
-            || (members.len() as f64) < MIN_FLOW_SHARE * walkers.len() as f64
-        {
+        if members.len() < MIN_FLOW_TRACKS {
             continue;
         }
         kept += members.len();

@@ -45,7 +45,9 @@ pub fn scenario_spec(
             initial_region: None,
             speed: Some(SpeedSpec {
                 mean_m_s: Some(r3((f.speed_mean_m_s * speed_scale).clamp(0.4, 2.4))),
-                std_m_s: Some(r3(f.speed_std_m_s)),
+                // Within the format's limit of 1 m/s: a flow of a few tracks can spread by more
+                // (three of the benchmark's too-fast eth walkers: 1.389 m/s).
+                std_m_s: Some(r3(f.speed_std_m_s.min(1.0))),
             }),
             radius_m: None,
             groups: (f.group_fraction > 0.0).then(|| GroupSpec {
