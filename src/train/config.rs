@@ -64,7 +64,8 @@ pub struct TrainConfig {
     pub clip_global_norm: f64,
     /// Early stopping: epochs without a better validation ADE.
     pub patience: usize,
-    /// Train on a random subset of this many windows per epoch (`None`: all).
+    /// Train on this many windows per epoch (`None`: all): a random subset of a larger set, a
+    /// smaller one passed over again (reshuffled) until the epoch is full.
     pub train_windows_per_epoch: Option<usize>,
     /// Validate on this many evenly spaced validation windows (`None`: all).
     pub val_windows: Option<usize>,

@@ -18,13 +18,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use burn::module::Module;
-use rand::seq::SliceRandom;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 
 use super::TrainError;
 use super::checkpoint::{self, EpochRecord, TrainState};
 use super::config::TrainConfig;
+use super::epoch::{EpochDraws, epoch_draws};
 use super::shards::{ShardInputs, batch_gradient};
 use super::start::{run_info, start_or_resume, write_curve};
 pub use super::step::{clip_global_norm, training_forward};
@@ -72,10 +70,6 @@ fn validation_subset(n: usize, k: Option<usize>) -> Vec<usize> {
     }
 }
 
-fn epoch_rng(seed: u64, epoch: usize) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(seed ^ ((epoch as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
-}
-
 /// Deterministic-rollout ADE/FDE of `model` on `windows`.
 pub fn validate(
     model: &Forecaster,
@@ -104,46 +98,6 @@ pub fn validate(
         }
     }
     Ok(((n > 0).then(|| a / n as f64), (n > 0).then(|| f / n as f64)))
-}
-
-/// The random choices of one epoch over `n` training windows, all from the epoch's own RNG.
-struct EpochDraws {
-    /// The windows trained on, in order (at most `train_windows_per_epoch`).
-    order: Vec<usize>,
-    /// Each window's rotation (0 without augmentation).
-    angles: Vec<f64>,
-    /// Whether each window is fed the model's own prediction (scheduled sampling).
-    free: Vec<bool>,
-}
-
-fn epoch_draws(cfg: &TrainConfig, epoch: usize, n: usize) -> EpochDraws {
-    let mut rng = epoch_rng(cfg.seed, epoch);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.shuffle(&mut rng);
-    if let Some(k) = cfg.train_windows_per_epoch {
-        order.truncate(k);
-    }
-    let angles: Vec<f64> = (0..n)
-        .map(|_| {
-            if cfg.rotate {
-                rng.random_range(0.0..std::f64::consts::TAU)
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    // Drawn after the angles, and only when used, so teacher-forced runs keep their draws.
-    let feed = cfg.feed_probability(epoch);
-    let free: Vec<bool> = if feed > 0.0 {
-        (0..n).map(|_| rng.random_bool(feed)).collect()
-    } else {
-        vec![false; n]
-    };
-    EpochDraws {
-        order,
-        angles,
-        free,
-    }
 }
 
 /// Trains `cfg.model` on the windows of `train` (validating on `val`) into `run`.

@@ -10,6 +10,7 @@
 pub mod average;
 pub mod checkpoint;
 pub mod config;
+mod epoch;
 pub mod lock;
 pub mod r#loop;
 pub mod obstacle_loss;
