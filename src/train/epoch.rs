@@ -15,7 +15,8 @@ fn epoch_rng(seed: u64, epoch: usize) -> ChaCha8Rng {
 
 /// The random choices of one epoch over `n` training windows, all from the epoch's own RNG.
 pub(super) struct EpochDraws {
-    /// The windows trained on, in order (at most `train_windows_per_epoch`).
+    /// The windows trained on, in order: `train_windows_per_epoch` of them when it is set (a
+    /// window twice or more when the set is smaller), else every window once.
     pub order: Vec<usize>,
     /// Each window's rotation (0 without augmentation).
     pub angles: Vec<f64>,
