@@ -26,20 +26,21 @@ pub(super) struct EpochDraws {
 
 pub(super) fn epoch_draws(cfg: &TrainConfig, epoch: usize, n: usize) -> EpochDraws {
     let mut rng = epoch_rng(cfg.seed, epoch);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.shuffle(&mut rng);
-    if let Some(k) = cfg.train_windows_per_epoch {
-        // A set smaller than the epoch is passed over again, each pass shuffled anew, until the
-        // epoch holds its k windows: the presets are sized in updates, and a synthetic hour of
-        // 750 windows had trained for 4 × 750 instead of 4 × 1200 and not converged. A set of
-        // k or more draws exactly what it drew before.
-        while order.len() < k && n > 0 {
-            let mut pass: Vec<usize> = (0..n).collect();
-            pass.shuffle(&mut rng);
-            order.extend(pass);
+    // Shuffled passes over the set until the epoch holds its k windows (every window once
+    // without a cap): the presets are sized in updates, and a synthetic hour of 750 windows
+    // had trained for 4 × 750 instead of 4 × 1200 and not converged. A set of k or more takes
+    // one pass, as before the fill, and so draws what it drew then.
+    let k = cfg.train_windows_per_epoch.unwrap_or(n);
+    let mut order: Vec<usize> = Vec::with_capacity(k.max(n));
+    loop {
+        let mut pass: Vec<usize> = (0..n).collect();
+        pass.shuffle(&mut rng);
+        order.extend(pass);
+        if n == 0 || order.len() >= k {
+            break;
         }
-        order.truncate(k);
     }
+    order.truncate(k);
     let angles: Vec<f64> = (0..n)
         .map(|_| {
             if cfg.rotate {
@@ -69,15 +70,16 @@ mod tests {
     use crate::model::ModelName;
     use crate::train::config::Preset;
 
-    fn default_hh() -> TrainConfig {
-        TrainConfig::preset(Preset::Default, ModelName::Hh).expect("preset")
+    /// The `default` preset's epoch size and the draws of `epoch` over `n` windows.
+    fn default_draws(epoch: usize, n: usize) -> (usize, EpochDraws) {
+        let cfg = TrainConfig::preset(Preset::Default, ModelName::Hh).expect("preset");
+        let k = cfg.train_windows_per_epoch.expect("default caps the epoch");
+        (k, epoch_draws(&cfg, epoch, n))
     }
 
     #[test]
     fn a_set_smaller_than_the_epoch_is_passed_over_again_until_the_epoch_is_full() {
-        let cfg = default_hh();
-        let k = cfg.train_windows_per_epoch.expect("default caps the epoch");
-        let d = epoch_draws(&cfg, 0, 500);
+        let (k, d) = default_draws(0, 500);
         assert_eq!(d.order.len(), k);
         // 1200 of 500: two whole passes and 200 of a third, each pass a permutation.
         let mut count = vec![0usize; 500];
@@ -95,15 +97,13 @@ mod tests {
 
     #[test]
     fn a_set_of_an_epoch_or_more_draws_a_subset_without_repeats() {
-        let cfg = default_hh();
-        let k = cfg.train_windows_per_epoch.expect("default caps the epoch");
-        let d = epoch_draws(&cfg, 1, 3000);
+        let (k, d) = default_draws(1, 3000);
         assert_eq!(d.order.len(), k);
         let mut seen = d.order.clone();
         seen.sort_unstable();
         seen.dedup();
         assert_eq!(seen.len(), k, "no window twice");
         // The same draws every time (the epoch's own RNG).
-        assert_eq!(epoch_draws(&cfg, 1, 3000).order, d.order);
+        assert_eq!(default_draws(1, 3000).1.order, d.order);
     }
 }
