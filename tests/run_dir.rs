@@ -152,3 +152,59 @@ fn a_checkpoint_of_another_model_or_no_run_json_is_refused() {
     assert!(matches!(err, TrainError::NothingToResume { .. }), "{err}");
     assert!(err.is_bad_input());
 }
+
+/// Before runs recorded the training code's revision, a run trained by an older trainer (the
+/// epoch fill changed what small sets train on) was reused as current, and resumed.
+#[test]
+fn a_run_of_another_training_revision_is_neither_reused_nor_resumed() {
+    use crowdbench::pipeline::job::{RunStatus, TrainData, TrainJob};
+    use crowdbench::pipeline::progress::Progress;
+    let (tr, va) = data();
+    let dir = tempfile::tempdir().unwrap();
+    let job = TrainJob {
+        data: TrainData::Recordings {
+            name: "tiny".into(),
+            train: tr.clone(),
+            val: va.clone(),
+        },
+        scene: "a".into(),
+        model: ModelName::Hh,
+        preset: Preset::Quick,
+        runs: dir.path().to_path_buf(),
+        fresh: false,
+    };
+    let quiet = Progress::new(false);
+    let first = job.ensure(&quiet).expect("train");
+    assert_eq!(first.status, RunStatus::Trained);
+    assert_eq!(first.info.training_revision, crowdbench::train::REVISION);
+    assert_eq!(job.ensure(&quiet).expect("reuse").status, RunStatus::Reused);
+
+    // The same run as an older build wrote it: no `training_revision` in run.json.
+    let info = first.dir.join("run.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&info).unwrap()).unwrap();
+    v.as_object_mut().unwrap().remove("training_revision");
+    std::fs::write(&info, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let old_bytes = std::fs::read(&info).unwrap();
+
+    let c = TrainConfig::preset(Preset::Quick, ModelName::Hh).unwrap();
+    let err = train(&c, &tr, &va, &first.dir, &resume()).expect_err("resume the old run");
+    assert!(matches!(err, TrainError::Mismatch { .. }), "{err}");
+    assert!(err.to_string().contains("training revision"), "{err}");
+    assert!(err.is_bad_input());
+
+    let again = job.ensure(&quiet).expect("train beside the old run");
+    assert_eq!(again.status, RunStatus::Trained);
+    assert_ne!(again.dir, first.dir, "the old run is not overwritten");
+    assert_eq!(
+        std::fs::read(&info).unwrap(),
+        old_bytes,
+        "the old run is kept"
+    );
+    assert_eq!(
+        std::fs::read(again.dir.join("best/model.bpk")).unwrap(),
+        std::fs::read(first.dir.join("best/model.bpk")).unwrap(),
+        "the same code retrains the same weights"
+    );
+    assert_eq!(job.ensure(&quiet).expect("reuse").dir, again.dir);
+}

@@ -4,8 +4,9 @@
 //! Run directories: `<runs>/<dataset>/<scene>/<model>_<preset>` (what `bench train` and
 //! `bench table` write, so their runs are reused). When that directory holds a run of another
 //! config or other data (a `bench train --epochs 10`, or a dataset re-simulated from a changed
-//! scenario), the run goes to `<model>_<preset>-<key>` beside it, `key` the first 12 hex digits
-//! of the SHA-256 of the config and the data digest: nothing that is there is overwritten.
+//! scenario, or a run of an older training revision, [`crate::train::REVISION`]), the run goes
+//! to `<model>_<preset>-<key>` beside it, `key` the first 12 hex digits of the SHA-256 of the
+//! config, the data digest and the training revision: nothing that is there is overwritten.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -98,7 +99,11 @@ pub fn run_dir(
 /// Whether `dir` holds a run of exactly this config and data.
 fn matches(dir: &Path, cfg: &TrainConfig, digest: &str) -> Option<bool> {
     let info: RunInfo = read_json(&dir.join("run.json")).ok()?;
-    Some(info.config == *cfg && info.data_digest == digest)
+    Some(
+        info.config == *cfg
+            && info.data_digest == digest
+            && info.training_revision == crate::train::REVISION,
+    )
 }
 
 /// Where the run of `cfg` on data `digest` lives (see the module doc).
@@ -109,6 +114,8 @@ pub fn locate(canonical: &Path, cfg: &TrainConfig, digest: &str) -> PathBuf {
     let mut h = Sha256::new();
     h.update(serde_json::to_string(cfg).unwrap_or_default().as_bytes());
     h.update(digest.as_bytes());
+    // With the revision in the key, a run of an older revision is never found under it.
+    h.update(format!("training revision {}", crate::train::REVISION).as_bytes());
     let key: String = h
         .finalize()
         .iter()

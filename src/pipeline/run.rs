@@ -568,6 +568,7 @@ fn run_entry(r: &SideRun, p: &Predictor) -> RunEntry {
         config: r.run.info.config.clone(),
         data_digest: r.run.info.data_digest.clone(),
         weights_sha256: weights,
+        training_revision: r.run.info.training_revision,
         epochs_done: r.run.state.epochs_done,
         best_epoch: r.run.state.best_epoch,
         best_val_ade_m: r.run.state.best_val_ade_m,

@@ -48,6 +48,10 @@ pub struct RunInfo {
     /// ([`crate::model::input_scale`]; absent otherwise, as in runs written before it existed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub input_scale: Option<InputScale>,
+    /// The training code's revision ([`super::REVISION`]; 0 in runs written before it was
+    /// recorded).
+    #[serde(default)]
+    pub training_revision: u64,
 }
 
 /// One epoch of the loss curve.

@@ -22,6 +22,16 @@ pub use checkpoint::{EpochRecord, RunInfo, TrainState, open_run};
 pub use config::{Preset, TrainConfig};
 pub use r#loop::{TrainOptions, TrainOutcome, clip_global_norm, train};
 
+/// Revision of the training code's output, recorded in every run's `run.json`
+/// (`training_revision`). Raise it with any change that gives the same config and data other
+/// weights (the order of the windows, the loss, the steps): `bench run`, `bench table` and
+/// `bench stress` reuse a finished run only if it names this revision as well as the config and
+/// the data digest, which alone let a changed trainer's runs pass for current, and `--resume`
+/// refuses to continue a run of another revision.
+/// 1: an epoch holds the preset's windows even when the training set is smaller
+/// ([`epoch`], 2026-12-18); runs written before name no revision and read as 0.
+pub const REVISION: u64 = 1;
+
 /// Errors of training and checkpoint handling.
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {

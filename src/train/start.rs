@@ -47,6 +47,7 @@ pub(super) fn run_info(
         dataset: opts.dataset.clone(),
         scene: opts.scene.clone(),
         input_scale,
+        training_revision: super::REVISION,
     })
 }
 
@@ -79,6 +80,10 @@ pub(super) fn start_or_resume(
             (old.config != info.config, "config"),
             (old.input_scale != info.input_scale, "input scale"),
             (old.data_digest != info.data_digest, "data (digest)"),
+            (
+                old.training_revision != info.training_revision,
+                "training revision (of the training code, `train::REVISION`)",
+            ),
         ] {
             if differs {
                 return Err(TrainError::Mismatch {

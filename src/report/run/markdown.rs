@@ -218,7 +218,7 @@ fn runs_table(r: &RunReport) -> String {
     if let Some(e) = r.runs.first() {
         let c = &e.config;
         s += &format!(
-            "\nPreset `{}`: {} epochs at most (patience {}), batch {} windows, {} training windows per epoch, {} validation windows, Adam lr {}{}, clipping at global norm {}, rotation augmentation {}, scheduled sampling {}{}{}; seed {}. Every run's full config, data digest and weights digest are in `report.json` (`runs`).\n",
+            "\nPreset `{}`: {} epochs at most (patience {}), batch {} windows, {} training windows per epoch, {} validation windows, Adam lr {}{}, clipping at global norm {}, rotation augmentation {}, scheduled sampling {}{}{}; seed {}. Every run's full config, data digest, weights digest and training revision are in `report.json` (`runs`).\n",
             c.preset.name(),
             c.epochs,
             c.patience,

@@ -97,6 +97,9 @@ pub struct RunEntry {
     pub config: TrainConfig,
     pub data_digest: String,
     pub weights_sha256: String,
+    /// The training code's revision the run was trained by ([`crate::train::REVISION`]).
+    #[serde(default)]
+    pub training_revision: u64,
     pub epochs_done: usize,
     pub best_epoch: Option<usize>,
     pub best_val_ade_m: Option<f64>,
