@@ -327,3 +327,114 @@ fn run_on_a_scenario_written_from_the_schema() {
     // hho trained twice, each tested twice, plus cvm on both.
     assert_eq!(doc["rows"].as_array().unwrap().len(), 6);
 }
+
+/// `--seeds 2`: the crowd drawn again at the next seed, simulated, trained on and tested; the
+/// report gives both draws, the first equal to the sections above; the second draw is the crowd
+/// of the same scenario file at that seed; a second run takes everything from the caches; a
+/// seed count out of range is refused before anything runs.
+#[test]
+fn run_with_seeds_adds_the_draws() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sc = short_scenario(d, 7);
+    let mut args = run_args(d, &sc, "report");
+    args.extend(["--seeds".into(), "2".into()]);
+    let first = bench_run(d, &args);
+    assert!(
+        first.contains("draws: 1 more crowd of hotel_like (seeds 8)"),
+        "{first}"
+    );
+    assert!(
+        first.contains("hotel_like_seed8/hotel_like_seed8: trained ("),
+        "{first}"
+    );
+    let out = d.join("report");
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let draws = doc["draws"].as_array().unwrap();
+    assert_eq!(draws.len(), 2);
+    assert_eq!(draws[0]["seed"], 7);
+    assert_eq!(draws[1]["seed"], 8);
+    assert_eq!(draws[1]["scenario"], "hotel_like_seed8");
+    // hh and hho trained on the draw, on both test sets, and the two baselines on both.
+    assert_eq!(draws[1]["cells"].as_array().unwrap().len(), 8);
+    assert_eq!(draws[1]["runs"].as_array().unwrap().len(), 2);
+    // The first draw's cells are the transfer matrix's.
+    let transfer = doc["transfer"].as_array().unwrap();
+    let hho = transfer.iter().find(|t| t["model"] == "hho").unwrap();
+    let cell = |draw: &serde_json::Value, model: &str, test: &str| {
+        draw["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["model"] == model && c["test"] == test && c["trained_on"] != "real")
+            .unwrap()["ade_m"]
+            .clone()
+    };
+    assert_eq!(cell(&draws[0], "hho", "real"), hho["cells"][0][1]["ade_m"]);
+    assert_eq!(
+        cell(&draws[0], "hho", "synthetic"),
+        hho["cells"][0][0]["ade_m"]
+    );
+    // Both learned models on both sides, and the two baselines on the synthetic side.
+    let spreads = doc["draw_spreads"].as_array().unwrap();
+    assert_eq!(spreads.len(), 6);
+    let hho_real = spreads
+        .iter()
+        .find(|s| s["model"] == "hho" && s["test"] == "real")
+        .unwrap();
+    let a = [&draws[0], &draws[1]].map(|dr| cell(dr, "hho", "real").as_f64().unwrap());
+    assert_eq!(
+        hho_real["median_ade_m"].as_f64().unwrap(),
+        (a[0] + a[1]) / 2.0
+    );
+    assert_eq!(hho_real["min_ade_m"].as_f64().unwrap(), a[0].min(a[1]));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("## Over 2 draws of the synthetic crowd"),
+        "{md}"
+    );
+    assert!(md.contains("| seed 7 | seed 8 |"), "{md}");
+    assert!(out.join("figures/draws.png").is_file());
+
+    // The draw is the crowd the scenario file gives at seed 8 (named apart, the same tracks).
+    let card: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.join("synthetic_seed8/dataset.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(card["provenance"]["seed"], 8);
+    let other = d.join("seed8");
+    std::fs::create_dir(&other).unwrap();
+    let o = bench(
+        d,
+        &[
+            "simulate",
+            short_scenario(&other, 8).to_str().unwrap(),
+            "--out",
+            d.join("file_seed8").to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let tracks = |p: PathBuf| std::fs::read(p).unwrap();
+    assert_eq!(
+        tracks(d.join("synthetic_seed8/splits/hotel_like_seed8/test/hotel_like_seed8.txt")),
+        tracks(d.join("file_seed8/splits/hotel_like/test/hotel_like.txt"))
+    );
+
+    // Warm caches: every draw reused.
+    let a = report_bytes(&out);
+    let again = bench_run(d, &args);
+    assert!(again.contains("draw seed 8: cached"), "{again}");
+    assert!(!again.contains(": trained ("), "{again}");
+    assert_eq!(report_bytes(&out), a);
+
+    for bad in ["0", "21"] {
+        let mut args = run_args(d, &sc, "report_bad");
+        args.extend(["--seeds".into(), bad.into()]);
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = bench(d, &a);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("--seeds: {bad}; expected 1 to 20")));
+        assert!(!d.join("report_bad").exists());
+    }
+}

@@ -52,6 +52,11 @@ pub struct RunArgs {
     /// `bench validate` prints the estimate).
     #[arg(long)]
     pub allow_large: bool,
+    /// Draws of the synthetic crowd: the scenario's seed and the N − 1 after it, each simulated,
+    /// trained on and tested; the report adds every model's ADE over the draws (median, range,
+    /// draws below constant velocity). One draw is one sample of the crowd.
+    #[arg(long, default_value_t = 1)]
+    pub seeds: usize,
 }
 
 pub fn run(a: RunArgs) -> anyhow::Result<ExitCode> {
@@ -68,6 +73,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<ExitCode> {
         workers: a.jobs,
         sample_seed: a.sample_seed,
         allow_large: a.allow_large,
+        seeds: a.seeds,
     };
     let progress = Progress::new(true);
     let mut outcome = run_pipeline(&req, &progress)?;

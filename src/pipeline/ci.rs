@@ -94,6 +94,7 @@ fn scenario(req: &CiRequest, file: &Path, progress: &Progress) -> CiScenario {
         fresh: false,
         workers: req.workers,
         sample_seed: 0,
+        seeds: 1,
     };
     progress.line(format!("== bench run {}", file.display()));
     let result = run(&rr, progress).and_then(|mut o| {

@@ -14,6 +14,7 @@
 
 pub mod cache;
 pub mod ci;
+pub mod draws;
 pub mod estimate;
 pub mod evaluate;
 pub mod job;

@@ -4,7 +4,8 @@
 //! 2. simulate it into its synthetic dataset (cached by scenario digest and crate version);
 //! 3. train every learned model twice, on the synthetic dataset's train/val parts and on the
 //!    real scene's leave-one-out split (cached runs, [`super::job`]);
-//! 4. evaluate every model on both test sets: the transfer matrix (cached evaluations);
+//! 4. evaluate every model on both test sets: the transfer matrix (cached evaluations); with
+//!    `--seeds N`, the same for N − 1 more draws of the crowd ([`super::draws`]);
 //! 5. the crowd statistics of both datasets side by side;
 //! 6. the typed report, written by `report::run::write`.
 
@@ -24,6 +25,7 @@ use crate::eval::MetricConfig;
 use crate::model::ModelName;
 use crate::report::figures::FigureFile;
 use crate::report::rules::{metric_rules, sampling_rules};
+use crate::report::run::draws::{Draw, DrawCell};
 use crate::report::run::figures::{FigureData, Predicted};
 use crate::report::run::{
     Cell, Provenance, ReportRow, RunEntry, RunReport, ScenarioRef, Side, StageTime, TestSet,
@@ -53,6 +55,9 @@ pub struct RunRequest {
     pub sample_seed: u64,
     /// Lift the scenario size limits (`--allow-large`).
     pub allow_large: bool,
+    /// Draws of the synthetic crowd: the scenario's seed and the `seeds − 1` after it
+    /// ([`super::draws`]; 1: the scenario's own draw only).
+    pub seeds: usize,
 }
 
 /// Everything `bench run` computed: the report and the data its figures are drawn from.
@@ -96,6 +101,13 @@ pub fn check(req: &RunRequest) -> Result<Checked, PipelineError> {
             "--models: empty; expected at least one model".into(),
         ));
     }
+    if !(1..=super::draws::MAX_SEEDS).contains(&req.seeds) {
+        return Err(PipelineError::Usage(format!(
+            "--seeds: {}; expected 1 to {} draws of the synthetic crowd",
+            req.seeds,
+            super::draws::MAX_SEEDS
+        )));
+    }
     let out = req
         .out
         .clone()
@@ -105,11 +117,15 @@ pub fn check(req: &RunRequest) -> Result<Checked, PipelineError> {
         .synthetic_dir
         .clone()
         .unwrap_or_else(|| default_dir(&sc));
-    if !crate::sim::dataset::replaceable(&synthetic_dir) {
-        return Err(crate::sim::dataset::WriteError::Occupied {
-            path: synthetic_dir,
+    for seed in super::draws::seeds(&sc, req.seeds) {
+        let dir = if seed == sc.seed {
+            synthetic_dir.clone()
+        } else {
+            super::draws::draw_dir(&synthetic_dir, seed)
+        };
+        if !crate::sim::dataset::replaceable(&dir) {
+            return Err(crate::sim::dataset::WriteError::Occupied { path: dir }.into());
         }
-        .into());
     }
     Ok(Checked {
         scenario: sc,
@@ -316,6 +332,31 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
         ),
     ));
 
+    // 4b. The other draws of the crowd (`--seeds`).
+    let extra_draws = if req.seeds > 1 {
+        let clock = Clock::start();
+        let (draws, detail) = super::draws::extra_draws(
+            &super::draws::DrawsInput {
+                sc,
+                synthetic_dir: &c.synthetic_dir,
+                real_set: &sets[1],
+                models: &req.models,
+                preset: req.preset,
+                runs: &req.runs,
+                fresh: req.fresh,
+                cfg: &cfg,
+                settings: &settings,
+                workers,
+                seeds: req.seeds,
+            },
+            progress,
+        )?;
+        stages.push(clock.stage("draws", detail));
+        draws
+    } else {
+        Vec::new()
+    };
+
     // 5. Crowd statistics.
     let clock = Clock::start();
     let synthetic_full: Vec<Recording> = [Part::Train, Part::Val, Part::Test]
@@ -382,6 +423,19 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
         })
         .collect();
     let transfer = transfer_rows(&req.models, &rows);
+    let draws = if extra_draws.is_empty() {
+        Vec::new()
+    } else {
+        let first = first_draw(&c, &sets[0], &rows, &runs, &predictors);
+        std::iter::once(first).chain(extra_draws).collect()
+    };
+    let draw_spreads = crate::report::run::draws::spreads(
+        &draws,
+        &req.models
+            .iter()
+            .map(|m| (m.name().to_string(), m.is_learned()))
+            .collect::<Vec<_>>(),
+    );
     if learned.is_empty() {
         warnings.push(
             "no learned model among --models: the transfer matrix holds the baselines only".into(),
@@ -441,6 +495,8 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
         runs: run_entries,
         rows,
         transfer,
+        draws,
+        draw_spreads,
         crowd_stats,
         figures: Vec::<FigureFile>::new(),
         warnings,
@@ -574,6 +630,44 @@ fn run_entry(r: &SideRun, p: &Predictor) -> RunEntry {
         best_val_ade_m: r.run.state.best_val_ade_m,
         finished: r.run.state.finished.clone(),
         history: r.run.state.history.iter().map(Into::into).collect(),
+    }
+}
+
+/// The first draw (the scenario's own seed) as a [`Draw`], from the sections' rows and runs.
+fn first_draw(
+    c: &Checked,
+    syn_set: &WindowSet,
+    rows: &[ReportRow],
+    runs: &[SideRun],
+    predictors: &[(Option<Side>, Predictor)],
+) -> Draw {
+    let cells = rows
+        .iter()
+        .filter(|r| r.trained_on != Some(Side::Real))
+        .map(|r| DrawCell {
+            model: r.row.model.clone(),
+            trained_on: r.trained_on,
+            test: r.test,
+            ade_m: r.row.ade_m,
+            fde_m: r.row.fde_m,
+            obstacle_col_pct: r.row.obstacle_col_pct,
+        })
+        .collect();
+    let draw_runs = runs
+        .iter()
+        .zip(predictors.iter().filter(|(s, _)| s.is_some()))
+        .filter(|(r, _)| r.side == Side::Synthetic)
+        .map(|(r, (_, p))| super::draws::draw_run(r.model, &r.run, p))
+        .collect();
+    Draw {
+        seed: c.scenario.seed,
+        scenario: c.scenario.name.clone(),
+        dataset: c.synthetic_dir.display().to_string(),
+        test_windows: syn_set.windows.len(),
+        test_agents: syn_set.agents(),
+        test_digest: syn_set.digest(),
+        cells,
+        runs: draw_runs,
     }
 }
 

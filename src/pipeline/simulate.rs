@@ -31,8 +31,9 @@ pub enum SimStatus {
     },
 }
 
-/// Whether the dataset at `dir` was simulated from exactly this scenario by this version and
-/// revision of the simulator ([`crate::sim::REVISION`]).
+/// Whether the dataset at `dir` was simulated from exactly this scenario (its file's SHA-256
+/// and its seed, which [`Scenario::with_seed`] can change) by this version and revision of the
+/// simulator ([`crate::sim::REVISION`]).
 pub fn is_current(dir: &Path, sc: &Scenario) -> bool {
     let Ok(ds) = Dataset::open_dir(dir) else {
         return false;
@@ -40,6 +41,7 @@ pub fn is_current(dir: &Path, sc: &Scenario) -> bool {
     let p = ds.card.extra.get("provenance");
     let field = |k: &str| p.and_then(|p| p.get(k)).and_then(|v| v.as_str());
     field("scenario_sha256") == Some(sc.sha256.as_str())
+        && p.and_then(|p| p.get("seed")).and_then(|v| v.as_u64()) == Some(sc.seed)
         && field("crowdbench_version") == Some(crate::VERSION)
         && p.and_then(|p| p.get("simulator_revision"))
             .and_then(|v| v.as_u64())

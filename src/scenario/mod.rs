@@ -272,6 +272,24 @@ pub struct Scenario {
     pub path: PathBuf,
 }
 
+impl Scenario {
+    /// Another draw of the same crowd: the scenario at `seed`, named `<name>_seed<seed>` so that
+    /// its dataset and training runs are filed apart from the scenario's own draw (`bench run
+    /// --seeds`). Its SHA-256 stays the file's, and the dataset card records the seed beside it
+    /// (checked by `pipeline::simulate::is_current`). At the scenario's own seed it is the
+    /// scenario unchanged.
+    pub fn with_seed(&self, seed: u64) -> Scenario {
+        if seed == self.seed {
+            return self.clone();
+        }
+        Scenario {
+            name: format!("{}_seed{seed}", self.name),
+            seed,
+            ..self.clone()
+        }
+    }
+}
+
 /// The default [`Limits`], or none with `--allow-large`.
 pub fn limits_of(allow_large: bool) -> Limits {
     if allow_large {

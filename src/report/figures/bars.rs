@@ -20,8 +20,8 @@ pub struct BarPanel {
 }
 
 /// An x axis of `n` categories centred on 0, 1, …, n − 1, with a tick at each centre.
-struct Categories {
-    n: usize,
+pub(super) struct Categories {
+    pub(super) n: usize,
 }
 
 impl Ranged for Categories {

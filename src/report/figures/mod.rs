@@ -7,10 +7,12 @@
 //!   windows with the ground truth and two models' predictions;
 //! - [`bars`]: metrics per model, real beside synthetic;
 //! - [`curves`]: training and validation curves;
+//! - [`dots`]: one dot per draw of the crowd, per model, beside reference lines;
 //! - [`hist`]: histograms of two distributions, one over the other.
 
 pub mod bars;
 pub mod curves;
+pub mod dots;
 pub mod hist;
 pub mod scene;
 

@@ -280,6 +280,15 @@ fn summary(r: &RunReport) -> String {
             );
         }
     }
+    for line in super::draws::summary_lines(r) {
+        s += &format!("- {line}\n");
+    }
+    if r.draws.is_empty() && r.transfer.iter().any(|t| t.learned) {
+        s += &format!(
+            "- One draw of the synthetic crowd (seed {}): the figures of the models trained on it are one sample of the crowd; `bench run --seeds N` gives their median and range over N draws.\n",
+            r.scenario.seed
+        );
+    }
     if let Some(far) = r.crowd_stats["distances"].as_array().and_then(|d| {
         d.iter()
             .filter(|x| x["w1_over_sigma"].is_number())
@@ -347,6 +356,11 @@ pub fn markdown(r: &RunReport) -> String {
     );
     s += "\n## Transfer: trained on {synthetic, real} × tested on {synthetic, real}\n\nADE/FDE of the deterministic prediction. Δ test = ADE on the synthetic test set − ADE on the real one, for the same run (how much easier the synthetic crowd is to predict). Δ train = ADE of the synthetic-trained run − ADE of the real-trained run, on the same test set (on the real test set: the sim-to-real gap).\n\n";
     s += &transfer_table(r);
+    let draws = super::draws::section(r);
+    if !draws.is_empty() {
+        s += "\n";
+        s += &draws;
+    }
     s += &format!(
         "\n## Obstacle-critical agents\n\n{CRITICAL_RULE}. The sharpest test of obstacle awareness: a model that ignores obstacles walks into them here.\n"
     );

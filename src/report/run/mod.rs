@@ -5,6 +5,7 @@
 //! `timing` section is a function of the scenario, the seeds, the preset and the code: the same
 //! inputs give the same bytes (tested).
 
+pub mod draws;
 pub mod figures;
 pub mod markdown;
 
@@ -197,6 +198,13 @@ pub struct RunReport {
     pub runs: Vec<RunEntry>,
     pub rows: Vec<ReportRow>,
     pub transfer: Vec<TransferRow>,
+    /// With `--seeds N` (N ≥ 2): every draw of the synthetic crowd, the first being the one the
+    /// sections above are of ([`draws`]); absent with one draw.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub draws: Vec<draws::Draw>,
+    /// Each model's ADE over the draws (median, range, draws below constant velocity).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub draw_spreads: Vec<draws::DrawSpread>,
     /// The crowd statistics of both datasets and the distances between them.
     pub crowd_stats: serde_json::Value,
     pub figures: Vec<FigureFile>,

@@ -1,0 +1,333 @@
+//! The transfer over several draws of the synthetic crowd (`bench run --seeds N`): the typed
+//! section of `report.json` ([`Draw`], [`DrawSpread`]) and its markdown.
+//!
+//! One simulated crowd is one sample of the scenario. On the shipped hotel_like, H-H-O trained
+//! on the synthetic hour scored 0.24–0.46 m ADE on the real test set over seeds 7–11, against
+//! constant velocity's 0.32 m: a transfer claim made from one draw can go either way. So the
+//! report gives every draw's figures, their median and range, and in how many draws a model
+//! trained on the synthetic crowd beats constant velocity on the same test set.
+
+use serde::{Deserialize, Serialize};
+
+use super::{RunReport, Side};
+
+/// One draw: the scenario at one seed, its test set, its runs and every model's scores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Draw {
+    pub seed: u64,
+    /// The draw's scenario name (`<name>_seed<S>`; the scenario's own name at its own seed).
+    pub scenario: String,
+    /// Its synthetic dataset directory.
+    pub dataset: String,
+    pub test_windows: usize,
+    pub test_agents: usize,
+    /// SHA-256 of its test set (recordings, protocol, kept windows).
+    pub test_digest: String,
+    /// The learned models trained on this draw (tested on its test set and on the real one) and
+    /// the baselines (on both).
+    pub cells: Vec<DrawCell>,
+    pub runs: Vec<DrawRun>,
+}
+
+/// One model's deterministic scores on one test set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DrawCell {
+    pub model: String,
+    /// `synthetic` (this draw) for a learned model; absent for a baseline.
+    pub trained_on: Option<Side>,
+    pub test: Side,
+    pub ade_m: Option<f64>,
+    pub fde_m: Option<f64>,
+    pub obstacle_col_pct: Option<f64>,
+}
+
+/// A learned model's training run on one draw.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DrawRun {
+    pub model: String,
+    pub dir: String,
+    pub weights_sha256: String,
+    pub training_revision: u64,
+    pub epochs_done: usize,
+    pub best_epoch: Option<usize>,
+    pub best_val_ade_m: Option<f64>,
+}
+
+/// One (model, training side, test side) over the draws.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DrawSpread {
+    pub model: String,
+    pub trained_on: Option<Side>,
+    pub test: Side,
+    /// Deterministic ADE per draw, in the order of `draws`.
+    pub ade_m: Vec<Option<f64>>,
+    pub median_ade_m: Option<f64>,
+    pub min_ade_m: Option<f64>,
+    pub max_ade_m: Option<f64>,
+    /// For a learned model: the draws in which its ADE is below constant velocity's on the same
+    /// test set (absent when `cvm` was not run).
+    pub below_cvm: Option<usize>,
+}
+
+/// The median of `v` (the mean of the two middle values for an even count).
+pub fn median(v: &[f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    Some(if n % 2 == 1 {
+        s[n / 2]
+    } else {
+        (s[n / 2 - 1] + s[n / 2]) / 2.0
+    })
+}
+
+fn ade(d: &Draw, model: &str, trained_on: Option<Side>, test: Side) -> Option<f64> {
+    d.cells
+        .iter()
+        .find(|c| c.model == model && c.trained_on == trained_on && c.test == test)
+        .and_then(|c| c.ade_m)
+}
+
+/// The spreads of every model over `draws`: each learned model trained on the synthetic crowd,
+/// on both test sets; each baseline on the synthetic test sets (its real figure is one number).
+pub fn spreads(draws: &[Draw], models: &[(String, bool)]) -> Vec<DrawSpread> {
+    let mut out = Vec::new();
+    for (model, learned) in models {
+        let trained_on = learned.then_some(Side::Synthetic);
+        let tests: &[Side] = if *learned {
+            &Side::BOTH
+        } else {
+            &[Side::Synthetic]
+        };
+        for &test in tests {
+            let values: Vec<Option<f64>> = draws
+                .iter()
+                .map(|d| ade(d, model, trained_on, test))
+                .collect();
+            let present: Vec<f64> = values.iter().flatten().copied().collect();
+            let has_cvm = models.iter().any(|(m, _)| m == "cvm");
+            let below_cvm = (*learned && has_cvm).then(|| {
+                draws
+                    .iter()
+                    .zip(&values)
+                    .filter(|(d, v)| v.zip(ade(d, "cvm", None, test)).is_some_and(|(v, c)| v < c))
+                    .count()
+            });
+            out.push(DrawSpread {
+                model: model.clone(),
+                trained_on,
+                test,
+                ade_m: values,
+                median_ade_m: median(&present),
+                min_ade_m: present.iter().copied().reduce(f64::min),
+                max_ade_m: present.iter().copied().reduce(f64::max),
+                below_cvm,
+            });
+        }
+    }
+    out
+}
+
+fn f2(v: Option<f64>) -> String {
+    v.map_or_else(|| "–".into(), |v| format!("{v:.2}"))
+}
+
+/// The summary lines of the draws (one per learned model, on the real test set).
+pub fn summary_lines(r: &RunReport) -> Vec<String> {
+    let n = r.draws.len();
+    r.draw_spreads
+        .iter()
+        .filter(|s| s.trained_on == Some(Side::Synthetic) && s.test == Side::Real)
+        .map(|s| {
+            let cvm = r
+                .draws
+                .first()
+                .and_then(|d| ade(d, "cvm", None, Side::Real));
+            format!(
+                "Over {n} draws of the synthetic crowd, {} trained on it scores a median {} m ADE on the real test set (range {}–{}){}.",
+                s.model,
+                f2(s.median_ade_m),
+                f2(s.min_ade_m),
+                f2(s.max_ade_m),
+                match (s.below_cvm, cvm) {
+                    (Some(k), Some(c)) => format!(", below constant velocity's {c:.2} m in {k} of {n}"),
+                    _ => String::new(),
+                }
+            )
+        })
+        .collect()
+}
+
+/// The `## Over N draws` section (empty when the report has one draw).
+pub fn section(r: &RunReport) -> String {
+    if r.draws.len() < 2 {
+        return String::new();
+    }
+    let n = r.draws.len();
+    let seeds: Vec<String> = r.draws.iter().map(|d| d.seed.to_string()).collect();
+    let others: Vec<String> = r.draws[1..]
+        .iter()
+        .map(|d| format!("`{}`", d.dataset))
+        .collect();
+    let mut s = format!(
+        "## Over {n} draws of the synthetic crowd\n\nThe scenario simulated at seeds {} (seed {}: the crowd above; the others in {}). Every learned model is trained on each draw's train/val parts and tested on the real test set and on that draw's own test set; the real-trained runs are those above, and the real test set is the same for every draw. Deterministic ADE in metres; \"below CVM\": the draws in which the model's ADE is below constant velocity's on the same test set.\n\n",
+        seeds.join(", "),
+        r.draws[0].seed,
+        others.join(", ")
+    );
+    s += "| model | trained on | tested on |";
+    for d in &r.draws {
+        s += &format!(" seed {} |", d.seed);
+    }
+    s += " median | range | below CVM |\n|---|---|---|";
+    s += &"---|".repeat(n + 3);
+    s += "\n";
+    for sp in &r.draw_spreads {
+        s += &format!(
+            "| {}{} | {} | {} |",
+            sp.model,
+            if r.is_quick() { " (quick)" } else { "" },
+            sp.trained_on.map_or("– (baseline)", Side::name),
+            sp.test.name()
+        );
+        for v in &sp.ade_m {
+            s += &format!(" {} |", f2(*v));
+        }
+        s += &format!(
+            " {} | {}–{} | {} |\n",
+            f2(sp.median_ade_m),
+            f2(sp.min_ade_m),
+            f2(sp.max_ade_m),
+            sp.below_cvm
+                .map_or_else(|| "–".into(), |k| format!("{k} of {n}"))
+        );
+    }
+    let reference: Vec<String> = r
+        .transfer
+        .iter()
+        .filter_map(|t| {
+            let real = if t.learned {
+                t.cells[1][1]
+            } else {
+                t.cells[0][1]
+            };
+            real.ade_m.map(|a| {
+                if t.learned {
+                    format!("{} trained on real {a:.2}", t.model)
+                } else {
+                    format!("{} {a:.2}", t.model)
+                }
+            })
+        })
+        .collect();
+    if !reference.is_empty() {
+        s += &format!(
+            "\nOn the real test set, for reference: {} m.\n",
+            reference.join(", ")
+        );
+    }
+    s += "\nEvery draw's test set, cells and runs (weights digests included) are in `report.json` (`draws`).\n";
+    s
+}
+
+/// The draws figure: per model, one dot per draw, on the real test set (beside constant
+/// velocity's figure and the run trained on real data) and on each draw's own test set.
+/// `None` with one draw.
+pub fn figure(
+    dir: &std::path::Path,
+    r: &RunReport,
+) -> Result<Option<crate::report::figures::FigureFile>, crate::report::ReportError> {
+    use crate::report::figures::dots::{DotPanel, DotPlot};
+    use crate::report::figures::{FigureFile, Swatch, model_color, render};
+    if r.draws.len() < 2 {
+        return Ok(None);
+    }
+    let n = r.draws.len();
+    let column = |test: Side, learned_only: bool| {
+        r.draw_spreads
+            .iter()
+            .filter(|s| s.test == test && (!learned_only || s.trained_on.is_some()))
+            .map(|s| (s.model.clone(), model_color(&s.model), s.ade_m.clone()))
+            .collect::<Vec<_>>()
+    };
+    let real_cols = column(Side::Real, true);
+    let ticks = real_cols
+        .iter()
+        .enumerate()
+        .filter_map(|(i, (m, _, _))| {
+            r.transfer
+                .iter()
+                .find(|t| &t.model == m)
+                .and_then(|t| t.cells[1][1].ade_m)
+                .map(|a| (i, a))
+        })
+        .collect::<Vec<_>>();
+    let cvm_real = r
+        .transfer
+        .iter()
+        .find(|t| t.model == "cvm")
+        .and_then(|t| t.cells[0][1].ade_m);
+    let mut legend = Vec::new();
+    if !ticks.is_empty() {
+        legend.push((
+            "trained on real".to_string(),
+            Swatch::Line(plotters::style::BLACK),
+        ));
+    }
+    if let Some(c) = cvm_real {
+        legend.push((
+            format!("cvm ({c:.2} m)"),
+            Swatch::Dashed(model_color("cvm")),
+        ));
+    }
+    let quick = if r.is_quick() {
+        " (quick: smoke test)"
+    } else {
+        ""
+    };
+    let plot = DotPlot {
+        title: format!(
+            "{}: ADE over {n} draws of the synthetic crowd (seeds {}–{}){quick}",
+            r.scenario.name,
+            r.draws[0].seed,
+            r.draws[n - 1].seed
+        ),
+        panels: vec![
+            DotPanel {
+                title: "tested on the real test set".into(),
+                y_label: "ADE (m)".into(),
+                categories: real_cols,
+                ticks,
+                lines: cvm_real
+                    .map(|c| vec![(model_color("cvm"), c)])
+                    .unwrap_or_default(),
+                legend,
+            },
+            DotPanel {
+                title: "tested on each draw's own test set".into(),
+                y_label: "ADE (m)".into(),
+                categories: column(Side::Synthetic, false),
+                ticks: Vec::new(),
+                lines: Vec::new(),
+                legend: Vec::new(),
+            },
+        ],
+    };
+    let stem = "draws".to_string();
+    render(&plot, dir, &stem)?;
+    Ok(Some(FigureFile {
+        stem,
+        title: format!("ADE over {n} draws of the synthetic crowd"),
+        caption: format!(
+            "One dot per draw (seeds {}, left to right in each column). Left: each learned model trained on a draw and tested on the real test set, beside the same model trained on real data (black tick) and constant velocity on the real test set (dashed). Right: every model on each draw's own test set, the learned ones trained on that draw. Deterministic ADE.",
+            r.draws
+                .iter()
+                .map(|d| d.seed.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }))
+}
