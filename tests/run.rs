@@ -103,6 +103,9 @@ fn run_report_caches_and_determinism() {
         assert!(cell["ade_m"].as_f64().is_some(), "{hho}");
     }
     assert!(doc["provenance"]["git_commit"].is_string());
+    // One draw: no draws section, and the summary says it is one sample.
+    assert!(doc.get("draws").is_none() && doc.get("draw_spreads").is_none());
+    assert_eq!(doc["runs"][0]["training_revision"], 1);
     assert_eq!(doc["test_sets"][1]["scene"], "hotel");
     let dists = doc["crowd_stats"]["distances"].as_array().unwrap();
     assert!(
@@ -130,9 +133,11 @@ fn run_report_caches_and_determinism() {
         "![",
         "## Provenance",
         "Preset `quick`",
+        "- One draw of the synthetic crowd (seed 7)",
     ] {
         assert!(md.contains(section), "{section} missing:\n{md}");
     }
+    assert!(!md.contains("draws of the synthetic crowd"), "{md}");
 
     // Warm caches: nothing is simulated, trained or evaluated again; the same report.
     let again = bench_run(d, &run_args(d, &sc, "report_a"));

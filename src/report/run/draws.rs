@@ -93,8 +93,12 @@ fn ade(d: &Draw, model: &str, trained_on: Option<Side>, test: Side) -> Option<f6
 
 /// The spreads of every model over `draws`: each learned model trained on the synthetic crowd,
 /// on both test sets; each baseline on the synthetic test sets (its real figure is one number).
+/// None with fewer than two draws.
 pub fn spreads(draws: &[Draw], models: &[(String, bool)]) -> Vec<DrawSpread> {
     let mut out = Vec::new();
+    if draws.len() < 2 {
+        return out;
+    }
     for (model, learned) in models {
         let trained_on = learned.then_some(Side::Synthetic);
         let tests: &[Side] = if *learned {
@@ -138,6 +142,9 @@ fn f2(v: Option<f64>) -> String {
 /// The summary lines of the draws (one per learned model, on the real test set).
 pub fn summary_lines(r: &RunReport) -> Vec<String> {
     let n = r.draws.len();
+    if n < 2 {
+        return Vec::new();
+    }
     r.draw_spreads
         .iter()
         .filter(|s| s.trained_on == Some(Side::Synthetic) && s.test == Side::Real)
