@@ -179,10 +179,17 @@ fn train_draws(
     }
     let workers = inp.workers.min(jobs.len()).max(1);
     progress.line(format!(
-        "  draws: {} training run{} ({to_train} to train, about {}, {workers} side by side)",
+        "  draws: {} training run{} ({})",
         jobs.len(),
         if jobs.len() == 1 { "" } else { "s" },
-        estimate::human(total_s / workers as f64)
+        if to_train == 0 {
+            "all finished already".to_string()
+        } else {
+            format!(
+                "{to_train} to train, about {}, {workers} side by side",
+                estimate::human(total_s / workers as f64)
+            )
+        }
     ));
     let plans: Vec<std::sync::Mutex<Option<super::job::Plan>>> = plans
         .into_iter()
