@@ -1,0 +1,170 @@
+//! Stage 3 of `bench run`: every learned model trained twice, on the synthetic dataset's
+//! train/val parts and on the real scene's leave-one-out split, side by side, after an estimate
+//! of the time the long stages will take. Split from `run` when `--seeds` grew it.
+
+use super::{Checked, RunRequest, SideRun};
+use crate::data::{Dataset, WindowSet};
+use crate::eval::MetricConfig;
+use crate::model::ModelName;
+use crate::pipeline::cache::EvalCache;
+use crate::pipeline::job::{Plan, RunStatus, TrainData, TrainJob, summary_line};
+use crate::pipeline::progress::Progress;
+use crate::pipeline::{EvalSettings, PipelineError, Predictor, estimate};
+use crate::report::run::Side;
+
+/// Trains (or finds) every learned model's two runs. Returns them and the stage's detail line.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn train_stage(
+    req: &RunRequest,
+    c: &Checked,
+    syn: &Dataset,
+    sets: &[WindowSet; 2],
+    cfg: &MetricConfig,
+    settings: &EvalSettings,
+    workers: usize,
+    progress: &Progress,
+) -> Result<(Vec<SideRun>, String), PipelineError> {
+    let sc = &c.scenario;
+    let learned: Vec<ModelName> = req
+        .models
+        .iter()
+        .copied()
+        .filter(|m| m.is_learned())
+        .collect();
+    let jobs: Vec<(ModelName, Side, TrainJob)> = learned
+        .iter()
+        .flat_map(|&m| {
+            [
+                (m, Side::Synthetic, syn.clone(), sc.name.clone()),
+                (m, Side::Real, c.real.clone(), c.real_scene.clone()),
+            ]
+        })
+        .map(|(m, side, dataset, scene)| {
+            (
+                m,
+                side,
+                TrainJob {
+                    data: TrainData::Split(dataset),
+                    scene,
+                    model: m,
+                    preset: req.preset,
+                    runs: req.runs.clone(),
+                    fresh: req.fresh,
+                },
+            )
+        })
+        .collect();
+    let plans: Vec<Plan> = jobs
+        .iter()
+        .map(|(_, _, job)| job.plan())
+        .collect::<Result<_, _>>()?;
+    progress.line(estimate_line(
+        &jobs, &plans, sets, cfg, req, settings, workers,
+    )?);
+    progress.line(format!(
+        "[3/6] train {} run{} ({} side by side)",
+        jobs.len(),
+        if jobs.len() == 1 { "" } else { "s" },
+        workers.min(jobs.len().max(1))
+    ));
+    let order: Vec<usize> = (0..jobs.len()).collect();
+    let plans: Vec<std::sync::Mutex<Option<Plan>>> = plans
+        .into_iter()
+        .map(|p| std::sync::Mutex::new(Some(p)))
+        .collect();
+    let slots = crate::parallel::run_queue(
+        jobs.len(),
+        &order,
+        vec![(); workers.min(jobs.len().max(1))],
+        |_, i| {
+            let (_, _, job) = &jobs[i];
+            let plan = match plans[i].lock() {
+                Ok(mut p) => p.take(),
+                Err(_) => None,
+            };
+            let run = match plan {
+                Some(p) => job.run_plan(p, progress)?,
+                None => job.ensure(progress)?,
+            };
+            progress.line(format!("  {}", summary_line(job, &run)));
+            Ok::<_, PipelineError>(run)
+        },
+    );
+    let trained = crate::parallel::into_results(slots, |i| {
+        PipelineError::Usage(format!("training {} did not run", jobs[i].2.label()))
+    })?;
+    let runs: Vec<SideRun> = jobs
+        .into_iter()
+        .zip(trained)
+        .map(|((model, side, job), run)| SideRun {
+            model,
+            side,
+            job,
+            run,
+        })
+        .collect();
+    let count = |s: RunStatus| runs.iter().filter(|r| r.run.status == s).count();
+    let detail = format!(
+        "{} trained, {} resumed, {} reused",
+        count(RunStatus::Trained),
+        count(RunStatus::Resumed),
+        count(RunStatus::Reused)
+    );
+    Ok((runs, detail))
+}
+
+/// The estimate printed before the long stages: the trainings still to do, and the
+/// evaluations not in the cache (those of runs still to train count as not cached).
+fn estimate_line(
+    jobs: &[(ModelName, Side, TrainJob)],
+    plans: &[Plan],
+    sets: &[WindowSet; 2],
+    cfg: &MetricConfig,
+    req: &RunRequest,
+    settings: &EvalSettings,
+    workers: usize,
+) -> Result<String, PipelineError> {
+    let cache = EvalCache::new(&req.runs);
+    let mut total = 0.0;
+    let mut to_train = 0;
+    let mut to_eval = 0;
+    let mut add_evals = |p: Option<&Predictor>, learned: bool, total: &mut f64| {
+        for s in sets {
+            let hit = !req.fresh
+                && p.is_some_and(|p| cache.exists(&EvalCache::key(&p.digest(), s, cfg, settings)));
+            if !hit {
+                to_eval += 1;
+                *total += estimate::eval_s(s, settings, learned);
+            }
+        }
+    };
+    for ((_, _, job), plan) in jobs.iter().zip(plans) {
+        if plan.finished.is_none() {
+            to_train += 1;
+            let crowd = estimate::TrainCrowd::of(&plan.train_recs);
+            total += estimate::train_s(&job.config()?, &crowd);
+            add_evals(None, true, &mut total);
+        } else {
+            let p = Predictor::open(&plan.dir)?;
+            add_evals(Some(&p), true, &mut total);
+        }
+    }
+    for m in req.models.iter().filter(|m| !m.is_learned()) {
+        let p = Predictor::baseline(*m)?;
+        add_evals(Some(&p), false, &mut total);
+    }
+    Ok(format!(
+        "estimated time: about {} ({to_train} training run{} and {to_eval} evaluation{} to do, {workers} side by side; rates of the 2-core development machine on 2026-12-17; a slower or busier machine takes longer){}",
+        estimate::human(total / workers.max(1) as f64),
+        if to_train == 1 { "" } else { "s" },
+        if to_eval == 1 { "" } else { "s" },
+        if req.seeds > 1 {
+            format!(
+                "; the {} other draws of the crowd come after, estimated once simulated",
+                req.seeds - 1
+            )
+        } else {
+            String::new()
+        }
+    ))
+}
