@@ -407,3 +407,65 @@ fn a_dataset_without_windows_says_why() {
         "{e}"
     );
 }
+
+/// `bench train --edge-hidden/--node-hidden/--embed`: the sizes go into the run's config, the
+/// checkpoint loads at them for evaluation, and a size of 0 is refused.
+#[test]
+fn train_takes_the_model_sizes() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("hh_sized");
+    let run_s = run.display().to_string();
+    let args = |edge: &'static str| {
+        vec![
+            "train",
+            "--dataset",
+            "eth_ucy",
+            "--scene",
+            "hotel",
+            "--model",
+            "hh",
+            "--preset",
+            "quick",
+            "--epochs",
+            "1",
+            "--train-windows",
+            "16",
+            "--edge-hidden",
+            edge,
+            "--node-hidden",
+            "10",
+            "--embed",
+            "6",
+        ]
+    };
+    let mut a = args("12");
+    a.extend(["--out", &run_s]);
+    let o = bench(&root(), &a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap();
+    let f = &info["config"]["forecaster"];
+    assert_eq!(
+        (
+            &f["edge_hidden"],
+            &f["node_hidden"],
+            &f["embed"],
+            &f["attention"]
+        ),
+        (&12.into(), &10.into(), &6.into(), &6.into())
+    );
+    let o = bench(&root(), &["eval", "--checkpoint", &run_s]);
+    assert!(o.status.success(), "{}", stderr(&o));
+
+    let other = dir.path().join("zero").display().to_string();
+    let mut a = args("0");
+    a.extend(["--out", &other]);
+    let o = bench(&root(), &a);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--edge-hidden: found 0, expected at least 1 unit"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("zero").exists());
+}

@@ -89,6 +89,17 @@ pub struct TrainArgs {
     /// themselves, every preset's).
     #[arg(long)]
     pub weight_average: Option<f64>,
+    /// Override the preset's hidden size of the edge LSTMs (temporal, spatial, obstacle;
+    /// `default` 32, `paper` 256).
+    #[arg(long)]
+    pub edge_hidden: Option<usize>,
+    /// Override the preset's hidden size of the node LSTM (`default` 64, `paper` 256).
+    #[arg(long)]
+    pub node_hidden: Option<usize>,
+    /// Override the preset's size of every input embedding, and of the `dot` aggregator's
+    /// attention (`default` 16, `paper` 64).
+    #[arg(long)]
+    pub embed: Option<usize>,
 }
 
 /// `value` if it is at least 1, else the usage error naming `flag` and `what` was expected.
@@ -167,6 +178,18 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     }
     if let Some(n) = a.normalise_inputs {
         cfg.forecaster.normalise_inputs = n;
+    }
+    if let Some(h) = a.edge_hidden {
+        cfg.forecaster.edge_hidden = at_least_one("--edge-hidden", h, "1 unit")?;
+    }
+    if let Some(h) = a.node_hidden {
+        cfg.forecaster.node_hidden = at_least_one("--node-hidden", h, "1 unit")?;
+    }
+    if let Some(e) = a.embed {
+        let e = at_least_one("--embed", e, "1 unit")?;
+        cfg.forecaster.embed = e;
+        // The presets tie the attention size to the embedding's.
+        cfg.forecaster.attention = e;
     }
     // The two loss terms' weights: finite, at least 0 (0: the term is off).
     let weight = |flag: &str, w: f64| {
