@@ -338,3 +338,60 @@ pub fn figure(
         ),
     }))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn draw(seed: u64, hho_real: f64, cvm_real: f64) -> Draw {
+        let cell = |model: &str, trained_on, test, ade: f64| DrawCell {
+            model: model.into(),
+            trained_on,
+            test,
+            ade_m: Some(ade),
+            fde_m: None,
+            obstacle_col_pct: None,
+        };
+        Draw {
+            seed,
+            scenario: format!("s_seed{seed}"),
+            dataset: String::new(),
+            test_windows: 1,
+            test_agents: 1,
+            test_digest: String::new(),
+            cells: vec![
+                cell("hho", Some(Side::Synthetic), Side::Real, hho_real),
+                cell("hho", Some(Side::Synthetic), Side::Synthetic, 0.5),
+                cell("cvm", None, Side::Real, cvm_real),
+                cell("cvm", None, Side::Synthetic, 0.4),
+            ],
+            runs: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn spreads_give_the_median_range_and_draws_below_cvm() {
+        let draws = [
+            draw(7, 0.46, 0.32),
+            draw(8, 0.26, 0.32),
+            draw(9, 0.24, 0.32),
+        ];
+        let models = [("hho".to_string(), true), ("cvm".to_string(), false)];
+        let s = spreads(&draws, &models);
+        // hho on both test sets, cvm on the synthetic ones.
+        assert_eq!(s.len(), 3);
+        let real = s
+            .iter()
+            .find(|x| x.model == "hho" && x.test == Side::Real)
+            .unwrap();
+        assert_eq!(real.median_ade_m, Some(0.26));
+        assert_eq!((real.min_ade_m, real.max_ade_m), (Some(0.24), Some(0.46)));
+        assert_eq!(real.below_cvm, Some(2));
+        let syn = s.iter().find(|x| x.model == "cvm").unwrap();
+        assert_eq!(syn.below_cvm, None);
+        assert_eq!(median(&[0.3, 0.1, 0.2, 0.4]), Some(0.25));
+        assert_eq!(median(&[]), None);
+        // One draw: nothing to spread.
+        assert!(spreads(&draws[..1], &models).is_empty());
+    }
+}
