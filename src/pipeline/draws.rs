@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use super::cache::EvalCache;
 use super::evaluate::evaluate_grid;
-use super::job::{RunStatus, TrainData, TrainJob, TrainedRun, summary_line};
+use super::job::{TrainData, TrainJob, TrainedRun, status_counts, train_all};
 use super::progress::Progress;
 use super::simulate::{SimStatus, ensure_dataset};
 use super::{EvalSettings, PipelineError, Predictor, estimate};
@@ -191,31 +191,9 @@ fn train_draws(
             )
         }
     ));
-    let plans: Vec<std::sync::Mutex<Option<super::job::Plan>>> = plans
-        .into_iter()
-        .map(|p| std::sync::Mutex::new(Some(p)))
-        .collect();
-    let order: Vec<usize> = (0..jobs.len()).collect();
-    let slots = run_queue(jobs.len(), &order, vec![(); workers], |_, i| {
-        let (_, _, job) = &jobs[i];
-        let plan = plans[i].lock().ok().and_then(|mut p| p.take());
-        let run = match plan {
-            Some(p) => job.run_plan(p, progress)?,
-            None => job.ensure(progress)?,
-        };
-        progress.line(format!("  {}", summary_line(job, &run)));
-        Ok::<_, PipelineError>(run)
-    });
-    let runs = into_results(slots, |i| {
-        PipelineError::Usage(format!("training {} did not run", jobs[i].2.label()))
-    })?;
-    let count = |s: RunStatus| runs.iter().filter(|r| r.status == s).count();
-    let line = format!(
-        "{} trained, {} resumed, {} reused",
-        count(RunStatus::Trained),
-        count(RunStatus::Resumed),
-        count(RunStatus::Reused)
-    );
+    let job_refs: Vec<&TrainJob> = jobs.iter().map(|(_, _, j)| j).collect();
+    let runs = train_all(&job_refs, plans, workers, progress)?;
+    let line = status_counts(runs.iter());
     Ok((
         jobs.into_iter()
             .zip(runs)
@@ -271,15 +249,8 @@ fn score_draw(
     for c in cells {
         let e = c.result?;
         computed += usize::from(!c.cached);
-        let (_, p, trained_on) = &labelled[c.predictor];
-        out.push(DrawCell {
-            model: p.model().name().into(),
-            trained_on: *trained_on,
-            test: Side::BOTH[c.set],
-            ade_m: e.row.ade_m,
-            fde_m: e.row.fde_m,
-            obstacle_col_pct: e.row.obstacle_col_pct,
-        });
+        let (_, _, trained_on) = &labelled[c.predictor];
+        out.push(DrawCell::of(*trained_on, Side::BOTH[c.set], &e.row));
     }
     let draw_runs = runs
         .iter()
@@ -306,10 +277,7 @@ pub fn draw_run(model: ModelName, r: &TrainedRun, p: &Predictor) -> DrawRun {
     DrawRun {
         model: model.name().into(),
         dir: r.dir.display().to_string(),
-        weights_sha256: match p {
-            Predictor::Learned(c) => c.weights_sha256.clone(),
-            Predictor::Baseline(_) => String::new(),
-        },
+        weights_sha256: p.weights_sha256(),
         training_revision: r.info.training_revision,
         epochs_done: r.state.epochs_done,
         best_epoch: r.state.best_epoch,

@@ -276,6 +276,51 @@ pub struct Plan {
     pub finished: Option<TrainState>,
 }
 
+/// Carries out the `plans` of `jobs` (the same order), `workers` side by side, printing each
+/// run's summary line as it ends. The first failure fails them all.
+pub fn train_all(
+    jobs: &[&TrainJob],
+    plans: Vec<Plan>,
+    workers: usize,
+    progress: &Progress,
+) -> Result<Vec<TrainedRun>, PipelineError> {
+    // The queue's closure is shared by its threads: each takes its plan out once.
+    let plans: Vec<std::sync::Mutex<Option<Plan>>> = plans
+        .into_iter()
+        .map(|p| std::sync::Mutex::new(Some(p)))
+        .collect();
+    let order: Vec<usize> = (0..jobs.len()).collect();
+    let slots = crate::parallel::run_queue(
+        jobs.len(),
+        &order,
+        vec![(); workers.min(jobs.len()).max(1)],
+        |_, i| {
+            let job = jobs[i];
+            let plan = plans[i].lock().ok().and_then(|mut p| p.take());
+            let run = match plan {
+                Some(p) => job.run_plan(p, progress)?,
+                None => job.ensure(progress)?,
+            };
+            progress.line(format!("  {}", summary_line(job, &run)));
+            Ok::<_, PipelineError>(run)
+        },
+    );
+    crate::parallel::into_results(slots, |i| {
+        PipelineError::Usage(format!("training {} did not run", jobs[i].label()))
+    })
+}
+
+/// `N trained, N resumed, N reused` of `runs`.
+pub fn status_counts<'a>(runs: impl Iterator<Item = &'a TrainedRun> + Clone) -> String {
+    let count = |s: RunStatus| runs.clone().filter(|r| r.status == s).count();
+    format!(
+        "{} trained, {} resumed, {} reused",
+        count(RunStatus::Trained),
+        count(RunStatus::Resumed),
+        count(RunStatus::Reused)
+    )
+}
+
 /// The one-line summary of a run, as `bench train` prints it.
 pub fn summary_line(job: &TrainJob, run: &TrainedRun) -> String {
     let s = &run.state;

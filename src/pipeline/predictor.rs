@@ -119,6 +119,14 @@ impl Predictor {
         }
     }
 
+    /// The SHA-256 of a checkpoint's weights (empty for a baseline).
+    pub fn weights_sha256(&self) -> String {
+        match self {
+            Predictor::Baseline(_) => String::new(),
+            Predictor::Learned(c) => c.weights_sha256.clone(),
+        }
+    }
+
     /// The (dataset, scene) a checkpoint was trained for.
     pub fn trained_on(&self) -> Option<(&str, &str)> {
         match self {

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use super::cache::EvalCache;
 use super::evaluate::evaluate_grid;
-use super::job::{TrainData, TrainJob, summary_line};
+use super::job::{TrainData, TrainJob, train_all};
 use super::progress::Progress;
 use super::simulate::ensure_dataset;
 use super::{EvalSettings, PipelineError, Predictor};
@@ -274,20 +274,11 @@ pub fn stress(
         if jobs.len() == 1 { "" } else { "s" },
         train.len()
     ));
-    let order: Vec<usize> = (0..jobs.len()).collect();
-    let slots = crate::parallel::run_queue(
-        jobs.len(),
-        &order,
-        vec![(); workers.min(jobs.len()).max(1)],
-        |_, i| {
-            let run = jobs[i].ensure(progress)?;
-            progress.line(format!("  {}", summary_line(&jobs[i], &run)));
-            Ok::<_, PipelineError>(run)
-        },
-    );
-    let trained = crate::parallel::into_results(slots, |i| {
-        PipelineError::Usage(format!("training {} did not run", jobs[i].label()))
-    })?;
+    let plans = jobs
+        .iter()
+        .map(TrainJob::plan)
+        .collect::<Result<Vec<_>, _>>()?;
+    let trained = train_all(&jobs.iter().collect::<Vec<_>>(), plans, workers, progress)?;
     let mut predictors: Vec<(String, Predictor)> = Vec::new();
     let mut runs = Vec::new();
     for &m in &req.models {

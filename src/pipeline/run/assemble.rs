@@ -203,10 +203,6 @@ pub(super) fn assemble(
 }
 
 fn run_entry(r: &SideRun, p: &Predictor) -> RunEntry {
-    let weights = match p {
-        Predictor::Learned(c) => c.weights_sha256.clone(),
-        Predictor::Baseline(_) => String::new(),
-    };
     RunEntry {
         model: r.model.name().into(),
         trained_on: r.side,
@@ -215,7 +211,7 @@ fn run_entry(r: &SideRun, p: &Predictor) -> RunEntry {
         dir: r.run.dir.display().to_string(),
         config: r.run.info.config.clone(),
         data_digest: r.run.info.data_digest.clone(),
-        weights_sha256: weights,
+        weights_sha256: p.weights_sha256(),
         training_revision: r.run.info.training_revision,
         epochs_done: r.run.state.epochs_done,
         best_epoch: r.run.state.best_epoch,
@@ -236,14 +232,7 @@ fn first_draw(
     let cells = rows
         .iter()
         .filter(|r| r.trained_on != Some(Side::Real))
-        .map(|r| DrawCell {
-            model: r.row.model.clone(),
-            trained_on: r.trained_on,
-            test: r.test,
-            ade_m: r.row.ade_m,
-            fde_m: r.row.fde_m,
-            obstacle_col_pct: r.row.obstacle_col_pct,
-        })
+        .map(|r| DrawCell::of(r.trained_on, r.test, &r.row))
         .collect();
     let draw_runs = runs
         .iter()

@@ -7,7 +7,7 @@ use crate::data::{Dataset, WindowSet};
 use crate::eval::MetricConfig;
 use crate::model::ModelName;
 use crate::pipeline::cache::EvalCache;
-use crate::pipeline::job::{Plan, RunStatus, TrainData, TrainJob, summary_line};
+use crate::pipeline::job::{Plan, TrainData, TrainJob, status_counts, train_all};
 use crate::pipeline::progress::Progress;
 use crate::pipeline::{EvalSettings, PipelineError, Predictor, estimate};
 use crate::report::run::Side;
@@ -67,32 +67,8 @@ pub(super) fn train_stage(
         if jobs.len() == 1 { "" } else { "s" },
         workers.min(jobs.len().max(1))
     ));
-    let order: Vec<usize> = (0..jobs.len()).collect();
-    let plans: Vec<std::sync::Mutex<Option<Plan>>> = plans
-        .into_iter()
-        .map(|p| std::sync::Mutex::new(Some(p)))
-        .collect();
-    let slots = crate::parallel::run_queue(
-        jobs.len(),
-        &order,
-        vec![(); workers.min(jobs.len().max(1))],
-        |_, i| {
-            let (_, _, job) = &jobs[i];
-            let plan = match plans[i].lock() {
-                Ok(mut p) => p.take(),
-                Err(_) => None,
-            };
-            let run = match plan {
-                Some(p) => job.run_plan(p, progress)?,
-                None => job.ensure(progress)?,
-            };
-            progress.line(format!("  {}", summary_line(job, &run)));
-            Ok::<_, PipelineError>(run)
-        },
-    );
-    let trained = crate::parallel::into_results(slots, |i| {
-        PipelineError::Usage(format!("training {} did not run", jobs[i].2.label()))
-    })?;
+    let job_refs: Vec<&TrainJob> = jobs.iter().map(|(_, _, j)| j).collect();
+    let trained = train_all(&job_refs, plans, workers, progress)?;
     let runs: Vec<SideRun> = jobs
         .into_iter()
         .zip(trained)
@@ -103,13 +79,7 @@ pub(super) fn train_stage(
             run,
         })
         .collect();
-    let count = |s: RunStatus| runs.iter().filter(|r| r.run.status == s).count();
-    let detail = format!(
-        "{} trained, {} resumed, {} reused",
-        count(RunStatus::Trained),
-        count(RunStatus::Resumed),
-        count(RunStatus::Reused)
-    );
+    let detail = status_counts(runs.iter().map(|r| &r.run));
     Ok((runs, detail))
 }
 

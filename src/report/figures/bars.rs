@@ -43,6 +43,16 @@ impl Ranged for Categories {
     }
 }
 
+/// The label of category tick `x`: the category's at a centre, none between.
+pub(super) fn category_label(labels: &[String], x: f64) -> String {
+    let i = x.round();
+    if (x - i).abs() < 1e-6 && i >= 0.0 {
+        labels.get(i as usize).cloned().unwrap_or_default()
+    } else {
+        String::new()
+    }
+}
+
 /// Panels of grouped bars side by side.
 pub struct GroupedBars {
     pub title: String,
@@ -79,14 +89,7 @@ impl Plot for GroupedBars {
                 .configure_mesh()
                 .disable_x_mesh()
                 .y_desc(panel.y_label.as_str())
-                .x_label_formatter(&|x| {
-                    let i = x.round();
-                    if (x - i).abs() < 1e-6 && i >= 0.0 {
-                        cats.get(i as usize).cloned().unwrap_or_default()
-                    } else {
-                        String::new()
-                    }
-                })
+                .x_label_formatter(&|x| category_label(&cats, *x))
                 .x_label_style(font(12))
                 .y_label_style(font(12))
                 .draw()?;

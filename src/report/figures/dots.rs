@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::bars::Categories;
+use super::bars::{Categories, category_label};
 use super::{DrawResult, Plot, Swatch, font, legend_box};
 
 /// One panel: a column of dots per category.
@@ -71,14 +71,7 @@ fn draw_panel<DB: DrawingBackend>(
         .configure_mesh()
         .disable_x_mesh()
         .y_desc(panel.y_label.as_str())
-        .x_label_formatter(&|x| {
-            let i = x.round();
-            if (x - i).abs() < 1e-6 && i >= 0.0 {
-                labels.get(i as usize).cloned().unwrap_or_default()
-            } else {
-                String::new()
-            }
-        })
+        .x_label_formatter(&|x| category_label(&labels, *x))
         .x_label_style(font(12))
         .y_label_style(font(12))
         .draw()?;

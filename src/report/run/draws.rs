@@ -41,6 +41,20 @@ pub struct DrawCell {
     pub obstacle_col_pct: Option<f64>,
 }
 
+impl DrawCell {
+    /// The cell of a score row (its model, ADE, FDE and obstacle rate).
+    pub fn of(trained_on: Option<Side>, test: Side, row: &crate::eval::ScoreRow) -> DrawCell {
+        DrawCell {
+            model: row.model.clone(),
+            trained_on,
+            test,
+            ade_m: row.ade_m,
+            fde_m: row.fde_m,
+            obstacle_col_pct: row.obstacle_col_pct,
+        }
+    }
+}
+
 /// A learned model's training run on one draw.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DrawRun {
@@ -99,6 +113,7 @@ pub fn spreads(draws: &[Draw], models: &[(String, bool)]) -> Vec<DrawSpread> {
     if draws.len() < 2 {
         return out;
     }
+    let has_cvm = models.iter().any(|(m, _)| m == "cvm");
     for (model, learned) in models {
         let trained_on = learned.then_some(Side::Synthetic);
         let tests: &[Side] = if *learned {
@@ -112,7 +127,6 @@ pub fn spreads(draws: &[Draw], models: &[(String, bool)]) -> Vec<DrawSpread> {
                 .map(|d| ade(d, model, trained_on, test))
                 .collect();
             let present: Vec<f64> = values.iter().flatten().copied().collect();
-            let has_cvm = models.iter().any(|(m, _)| m == "cvm");
             let below_cvm = (*learned && has_cvm).then(|| {
                 draws
                     .iter()
