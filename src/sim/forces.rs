@@ -35,6 +35,16 @@ pub fn unit(a: V2) -> V2 {
     }
 }
 
+/// The grid column (or row) of the offset `x / cell` along an axis of `n` cells, clamped to
+/// `0..n`: `floor(x / cell)` for the cells inside, 0 below (and for NaN), `n − 1` above.
+/// Truncation equals the floor on the non-negative values left after `max(0)`, and it compiles
+/// to one instruction where `f64::floor` is a libm call on baseline x86-64 (no SSE4.1 `roundsd`),
+/// called for every agent and neighbour lookup of every step: same indices, no call.
+#[inline]
+pub fn grid_index(x: f64, cell: f64, n: usize) -> usize {
+    ((x / cell).max(0.0) as usize).min(n - 1)
+}
+
 /// Driving term: relax the velocity `v` towards the desired one, `v0` along the unit direction
 /// `e`, within the relaxation time `tau_s`: `(v0·e − v) / τ`.
 #[inline]
@@ -198,6 +208,44 @@ pub fn cap_speed(v: V2, v_max: f64) -> V2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn grid_index_is_the_clamped_floor() {
+        let floor_index =
+            |x: f64, cell: f64, n: usize| ((x / cell).floor().max(0.0) as usize).min(n - 1);
+        let xs = [
+            -3.7,
+            -0.5,
+            -1e-300,
+            -0.0,
+            0.0,
+            1e-300,
+            0.49,
+            0.5,
+            0.999_999,
+            1.0,
+            2.5,
+            4.9,
+            5.0,
+            7.3,
+            1e9,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for x in xs {
+            for cell in [0.5, 1.0, 2.5] {
+                assert_eq!(
+                    grid_index(x, cell, 10),
+                    floor_index(x, cell, 10),
+                    "x {x}, cell {cell}"
+                );
+            }
+        }
+        assert_eq!(grid_index(-0.1, 1.0, 10), 0);
+        assert_eq!(grid_index(3.99, 1.0, 10), 3);
+        assert_eq!(grid_index(12.0, 1.0, 10), 9);
+    }
 
     fn close(a: V2, b: V2, tol: f64) -> bool {
         (a[0] - b[0]).abs() < tol && (a[1] - b[1]).abs() < tol

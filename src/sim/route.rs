@@ -15,7 +15,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use super::forces::V2;
+use super::forces::{V2, grid_index};
 use crate::geometry::Obstacle;
 use crate::scenario::{Rect, Region};
 
@@ -96,10 +96,8 @@ impl Raster {
     /// The cell containing `p` (clamped to the grid).
     #[inline]
     pub fn cell(&self, p: V2) -> usize {
-        let i = ((p[0] - self.origin[0]) / self.cell_m).floor();
-        let j = ((p[1] - self.origin[1]) / self.cell_m).floor();
-        let i = (i.max(0.0) as usize).min(self.nx - 1);
-        let j = (j.max(0.0) as usize).min(self.ny - 1);
+        let i = grid_index(p[0] - self.origin[0], self.cell_m, self.nx);
+        let j = grid_index(p[1] - self.origin[1], self.cell_m, self.ny);
         j * self.nx + i
     }
 

@@ -4,8 +4,8 @@
 //! from `world` (the rapier2d world that moves the bodies) when the anticipation term grew it.
 
 use super::forces::{
-    V2, add, anticipation, cap_speed, dead_zone, driving, fov_weight, group_cohesion, hold_driving,
-    norm, obstacle_repulsion, ped_repulsion, scale, sub, unit,
+    V2, add, anticipation, cap_speed, dead_zone, driving, fov_weight, grid_index, group_cohesion,
+    hold_driving, norm, obstacle_repulsion, ped_repulsion, scale, sub, unit,
 };
 use super::route::{Field, Raster};
 use super::wander::rotate;
@@ -128,10 +128,8 @@ impl Env {
 
     #[inline]
     fn block(&self, p: V2) -> usize {
-        let i =
-            (((p[0] - self.origin[0]) / self.block_m).floor().max(0.0) as usize).min(self.bnx - 1);
-        let j =
-            (((p[1] - self.origin[1]) / self.block_m).floor().max(0.0) as usize).min(self.bny - 1);
+        let i = grid_index(p[0] - self.origin[0], self.block_m, self.bnx);
+        let j = grid_index(p[1] - self.origin[1], self.block_m, self.bny);
         j * self.bnx + i
     }
 
@@ -196,10 +194,8 @@ impl Grid {
 
     #[inline]
     fn cell(&self, p: V2) -> usize {
-        let i =
-            (((p[0] - self.origin[0]) / PED_CUTOFF_M).floor().max(0.0) as usize).min(self.nx - 1);
-        let j =
-            (((p[1] - self.origin[1]) / PED_CUTOFF_M).floor().max(0.0) as usize).min(self.ny - 1);
+        let i = grid_index(p[0] - self.origin[0], PED_CUTOFF_M, self.nx);
+        let j = grid_index(p[1] - self.origin[1], PED_CUTOFF_M, self.ny);
         j * self.nx + i
     }
 }
