@@ -12,7 +12,7 @@ use crate::model::ModelName;
 use crate::pipeline::{EvalSettings, Evaluation, Predictor};
 use crate::report::figures::FigureFile;
 use crate::report::rules::{metric_rules, sampling_rules};
-use crate::report::run::draws::{Draw, DrawCell};
+use crate::report::run::draws::{Draw, DrawCell, DrawSpread};
 use crate::report::run::figures::{FigureData, Predicted};
 use crate::report::run::{
     Cell, Provenance, ReportRow, RunEntry, RunReport, ScenarioRef, Side, StageTime, TestSet,
@@ -60,41 +60,145 @@ pub(super) fn assemble(
         cfg,
         settings,
     } = k;
+    let scored = score_rows(req, &predictors, &evals);
+    let rows = scored.rows;
+    let run_entries: Vec<RunEntry> = runs
+        .iter()
+        .zip(predictors.iter().filter(|(s, _)| s.is_some()))
+        .map(|(r, (_, p))| run_entry(r, p))
+        .collect();
+    let transfer = transfer_rows(&req.models, &rows);
+    let (draws, draw_spreads) =
+        draw_table(req, &c, &sets[0], &rows, &runs, &predictors, extra_draws);
+    if !req.models.iter().any(|m| m.is_learned()) {
+        warnings.push(
+            "no learned model among --models: the transfer matrix holds the baselines only".into(),
+        );
+    }
+    let report = RunReport {
+        title: format!(
+            "{} beside {}/{} (preset {})",
+            c.scenario.name,
+            c.real.card.name,
+            c.real_scene,
+            req.preset.name()
+        ),
+        scenario: scenario_ref(req, &c),
+        provenance: provenance(req, &c),
+        rules: rules(&c, &cfg, &settings),
+        test_sets: test_set_entries(&sets),
+        runs: run_entries,
+        rows,
+        transfer,
+        draws,
+        draw_spreads,
+        crowd_stats,
+        figures: Vec::<FigureFile>::new(),
+        warnings,
+        timing: Timing {
+            stages,
+            runs: run_timing(&runs),
+            evaluations: scored.eval_timing,
+            total_s: total.elapsed().as_secs_f64(),
+        },
+    };
+    let [syn_set, real_set] = sets;
+    RunOutcome {
+        report,
+        figures: FigureData {
+            synthetic_full,
+            real_full,
+            sets: [syn_set, real_set],
+            means: scored.means,
+            stats,
+        },
+        out: c.out,
+    }
+}
+
+/// Every draw of `--seeds` (the first is this run's own) and their spreads; empty for one draw.
+fn draw_table(
+    req: &RunRequest,
+    c: &Checked,
+    synthetic_set: &WindowSet,
+    rows: &[ReportRow],
+    runs: &[SideRun],
+    predictors: &[(Option<Side>, Predictor)],
+    extra_draws: Vec<Draw>,
+) -> (Vec<Draw>, Vec<DrawSpread>) {
+    let draws: Vec<Draw> = if extra_draws.is_empty() {
+        Vec::new()
+    } else {
+        let first = first_draw(c, synthetic_set, rows, runs, predictors);
+        std::iter::once(first).chain(extra_draws).collect()
+    };
+    let model_kinds: Vec<(String, bool)> = req
+        .models
+        .iter()
+        .map(|m| (m.name().to_string(), m.is_learned()))
+        .collect();
+    let spreads = crate::report::run::draws::spreads(&draws, &model_kinds);
+    (draws, spreads)
+}
+
+fn scenario_ref(req: &RunRequest, c: &Checked) -> ScenarioRef {
     let sc = &c.scenario;
-    let mut rows = Vec::new();
-    let mut means = Vec::new();
-    let mut eval_timing = Vec::new();
+    ScenarioRef {
+        name: sc.name.clone(),
+        file: req.scenario.display().to_string(),
+        description: sc.description.clone(),
+        sha256: sc.sha256.clone(),
+        seed: sc.seed,
+        real_scene: c.real_scene.clone(),
+    }
+}
+
+/// Every evaluation as a report row, with its predicted means (for the figures) and its timing.
+struct Scored {
+    rows: Vec<ReportRow>,
+    means: Vec<Predicted>,
+    eval_timing: Vec<serde_json::Value>,
+}
+
+fn score_rows(
+    req: &RunRequest,
+    predictors: &[(Option<Side>, Predictor)],
+    evals: &[(usize, Evaluation, bool)],
+) -> Scored {
+    let mut scored = Scored {
+        rows: Vec::new(),
+        means: Vec::new(),
+        eval_timing: Vec::new(),
+    };
     for (pi, si, e, cached) in evals.iter().map(|(i, e, c)| (i / 2, i % 2, e, *c)) {
         let (trained_on, p) = &predictors[pi];
         let test = Side::BOTH[si];
         let mut row = e.row.clone();
         row.preset = Some(req.preset.name().to_string());
-        eval_timing.push(json!({
+        scored.eval_timing.push(json!({
             "model": p.model().name(),
             "trained_on": trained_on.map(Side::name),
             "test": test.name(),
             "cached": cached,
             "eval_s": if cached { None } else { Some(e.eval_s) },
         }));
-        means.push(Predicted {
+        scored.means.push(Predicted {
             model: p.model(),
             trained_on: *trained_on,
             test,
             means: e.means.clone(),
         });
-        rows.push(ReportRow {
+        scored.rows.push(ReportRow {
             test,
             trained_on: *trained_on,
             row,
         });
     }
-    let run_entries: Vec<RunEntry> = runs
-        .iter()
-        .zip(predictors.iter().filter(|(s, _)| s.is_some()))
-        .map(|(r, (_, p))| run_entry(r, p))
-        .collect();
-    let run_timing = runs
-        .iter()
+    scored
+}
+
+fn run_timing(runs: &[SideRun]) -> Vec<serde_json::Value> {
+    runs.iter()
         .map(|r| {
             json!({
                 "model": r.model.name(), "trained_on": r.side.name(), "dir": r.run.dir.display().to_string(),
@@ -102,29 +206,13 @@ pub(super) fn assemble(
                 "epoch_seconds": r.run.state.history.iter().map(|e| e.seconds).collect::<Vec<_>>(),
             })
         })
-        .collect();
-    let transfer = transfer_rows(&req.models, &rows);
-    let draws = if extra_draws.is_empty() {
-        Vec::new()
-    } else {
-        let first = first_draw(&c, &sets[0], &rows, &runs, &predictors);
-        std::iter::once(first).chain(extra_draws).collect()
-    };
-    let draw_spreads = crate::report::run::draws::spreads(
-        &draws,
-        &req.models
-            .iter()
-            .map(|m| (m.name().to_string(), m.is_learned()))
-            .collect::<Vec<_>>(),
-    );
-    if !req.models.iter().any(|m| m.is_learned()) {
-        warnings.push(
-            "no learned model among --models: the transfer matrix holds the baselines only".into(),
-        );
-    }
-    let test_sets = Side::BOTH
+        .collect()
+}
+
+fn test_set_entries(sets: &[WindowSet; 2]) -> Vec<TestSet> {
+    Side::BOTH
         .iter()
-        .zip(&sets)
+        .zip(sets)
         .map(|(&side, s)| TestSet {
             side,
             dataset: s.dataset.clone(),
@@ -138,68 +226,31 @@ pub(super) fn assemble(
             digest: s.digest(),
             empty_reason: s.empty_reason(),
         })
-        .collect();
-    let report = RunReport {
-        title: format!(
-            "{} beside {}/{} (preset {})",
-            sc.name,
-            c.real.card.name,
-            c.real_scene,
-            req.preset.name()
-        ),
-        scenario: ScenarioRef {
-            name: sc.name.clone(),
-            file: req.scenario.display().to_string(),
-            description: sc.description.clone(),
-            sha256: sc.sha256.clone(),
-            seed: sc.seed,
-            real_scene: c.real_scene.clone(),
-        },
-        provenance: Provenance {
-            crowdbench_version: crate::VERSION.into(),
-            git_commit: env!("CROWDBENCH_GIT_COMMIT").into(),
-            backend: crate::model::backend::BACKEND.into(),
-            cores: crate::parallel::worker_count(0, usize::MAX),
-            preset: req.preset.name().into(),
-            models: req.models.iter().map(|m| m.name().to_string()).collect(),
-            sample_seed: req.sample_seed,
-            synthetic_dataset: c.synthetic_dir.display().to_string(),
-            real_dataset: c.real.root.display().to_string(),
-        },
-        rules: json!({
-            "metrics": metric_rules(&cfg, c.real.card.format.dt_s),
-            "sampling": sampling_rules(&settings),
-            "transfer": "cells[trained on][tested on], sides [synthetic, real]; delta_test_ade_m = ADE on the synthetic test set − ADE on the real one (per training side); delta_train_ade_m = ADE trained on synthetic − ADE trained on real (per test side); baselines have no training side",
-            "crowd_stats": "synthetic: every part of the synthetic dataset (the whole simulated recording); real: the real scene's test part (the full recordings of its camera)",
-        }),
-        test_sets,
-        runs: run_entries,
-        rows,
-        transfer,
-        draws,
-        draw_spreads,
-        crowd_stats,
-        figures: Vec::<FigureFile>::new(),
-        warnings,
-        timing: Timing {
-            stages,
-            runs: run_timing,
-            evaluations: eval_timing,
-            total_s: total.elapsed().as_secs_f64(),
-        },
-    };
-    let [syn_set, real_set] = sets;
-    RunOutcome {
-        report,
-        figures: FigureData {
-            synthetic_full,
-            real_full,
-            sets: [syn_set, real_set],
-            means,
-            stats,
-        },
-        out: c.out,
+        .collect()
+}
+
+fn provenance(req: &RunRequest, c: &Checked) -> Provenance {
+    Provenance {
+        crowdbench_version: crate::VERSION.into(),
+        git_commit: env!("CROWDBENCH_GIT_COMMIT").into(),
+        backend: crate::model::backend::BACKEND.into(),
+        cores: crate::parallel::worker_count(0, usize::MAX),
+        preset: req.preset.name().into(),
+        models: req.models.iter().map(|m| m.name().to_string()).collect(),
+        sample_seed: req.sample_seed,
+        synthetic_dataset: c.synthetic_dir.display().to_string(),
+        real_dataset: c.real.root.display().to_string(),
     }
+}
+
+/// The rules every figure of the report follows.
+fn rules(c: &Checked, cfg: &MetricConfig, settings: &EvalSettings) -> serde_json::Value {
+    json!({
+        "metrics": metric_rules(cfg, c.real.card.format.dt_s),
+        "sampling": sampling_rules(settings),
+        "transfer": "cells[trained on][tested on], sides [synthetic, real]; delta_test_ade_m = ADE on the synthetic test set − ADE on the real one (per training side); delta_train_ade_m = ADE trained on synthetic − ADE trained on real (per test side); baselines have no training side",
+        "crowd_stats": "synthetic: every part of the synthetic dataset (the whole simulated recording); real: the real scene's test part (the full recordings of its camera)",
+    })
 }
 
 fn run_entry(r: &SideRun, p: &Predictor) -> RunEntry {

@@ -155,7 +155,7 @@ struct SideRun {
     run: TrainedRun,
 }
 
-/// Runs the whole pipeline.
+/// Runs the whole pipeline: each stage below is a function, timed into `stages`.
 pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, PipelineError> {
     let total = Instant::now();
     let mut stages = Vec::new();
@@ -164,24 +164,95 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
     let sc = &c.scenario;
     let settings = EvalSettings::for_preset(req.preset, req.sample_seed);
     let workers = crate::parallel::worker_count(req.workers, usize::MAX);
-    progress.line(format!(
+    progress.line(checked_line(req, &c));
+    stages.push(clock.stage("validate", "ok".into()));
+
+    let clock = Clock::start();
+    let (syn, detail) = simulate_stage(req, &c, progress)?;
+    stages.push(clock.stage("simulate", detail));
+
+    let cfg = MetricConfig::default();
+    let sets = [
+        WindowSet::load(&syn, &sc.name, Part::Test, &cfg.protocol)?
+            .subsample(settings.max_windows, settings.max_pairs),
+        WindowSet::load(&c.real, &c.real_scene, Part::Test, &cfg.protocol)?
+            .subsample(settings.max_windows, settings.max_pairs),
+    ];
+    let warnings: Vec<String> = sets.iter().filter_map(WindowSet::empty_reason).collect();
+    for w in &warnings {
+        progress.line(format!("warning: {w}"));
+    }
+
+    let clock = Clock::start();
+    let (runs, detail) =
+        train::train_stage(req, &c, &syn, &sets, &cfg, &settings, workers, progress)?;
+    stages.push(clock.stage("train", detail));
+
+    let clock = Clock::start();
+    let predictors = predictors_of(req, &runs)?;
+    let evals = evaluate_all(&predictors, &sets, &cfg, &settings, req, workers, progress)?;
+    let computed = evals.iter().filter(|(_, _, cached)| !cached).count();
+    let detail = format!(
+        "{} evaluations: {} cached, {computed} computed",
+        evals.len(),
+        evals.len() - computed
+    );
+    stages.push(clock.stage("evaluate", detail));
+
+    // 4b. The other draws of the crowd (`--seeds`).
+    let extra_draws = if req.seeds > 1 {
+        let clock = Clock::start();
+        let (draws, detail) = draws_stage(req, &c, &sets[1], &cfg, &settings, workers, progress)?;
+        stages.push(clock.stage("draws", detail));
+        draws
+    } else {
+        Vec::new()
+    };
+
+    let clock = Clock::start();
+    let crowd = crowd_stage(&c, &syn, &sets[1], progress)?;
+    stages.push(clock.stage("crowd statistics", "computed".into()));
+
+    let k = assemble::Computed {
+        c,
+        sets,
+        runs,
+        predictors,
+        evals,
+        extra_draws,
+        synthetic_full: crowd.synthetic_full,
+        real_full: crowd.real_full,
+        stats: crowd.stats,
+        crowd_stats: crowd.json,
+        warnings,
+        cfg,
+        settings,
+    };
+    Ok(assemble::assemble(req, k, stages, total))
+}
+
+/// Stage 1's line: what was checked and where the report goes.
+fn checked_line(req: &RunRequest, c: &Checked) -> String {
+    let models: Vec<&str> = req.models.iter().map(|m| m.name()).collect();
+    format!(
         "[1/6] {}: ok ({}, paired with {}/{}); preset {}; models {}; report → {}",
         req.scenario.display(),
-        sc.name,
+        c.scenario.name,
         c.real.card.name,
         c.real_scene,
         req.preset.name(),
-        req.models
-            .iter()
-            .map(|m| m.name())
-            .collect::<Vec<_>>()
-            .join(", "),
+        models.join(", "),
         c.out.display()
-    ));
-    stages.push(clock.stage("validate", "ok".into()));
+    )
+}
 
-    // 2. Simulate.
-    let clock = Clock::start();
+/// Stage 2: the synthetic dataset, simulated or from its cache, and the stage's detail.
+fn simulate_stage(
+    req: &RunRequest,
+    c: &Checked,
+    progress: &Progress,
+) -> Result<(Dataset, String), PipelineError> {
+    let sc = &c.scenario;
     let (syn, status) = ensure_dataset(sc, &c.synthetic_dir, req.fresh, progress)?;
     let detail = match &status {
         SimStatus::Cached => format!(
@@ -199,29 +270,16 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
         ),
     };
     progress.line(format!("[2/6] simulate {}: {detail}", sc.name));
-    stages.push(clock.stage("simulate", detail));
+    Ok((syn, detail))
+}
 
-    let cfg = MetricConfig::default();
-    let sets = [
-        WindowSet::load(&syn, &sc.name, Part::Test, &cfg.protocol)?
-            .subsample(settings.max_windows, settings.max_pairs),
-        WindowSet::load(&c.real, &c.real_scene, Part::Test, &cfg.protocol)?
-            .subsample(settings.max_windows, settings.max_pairs),
-    ];
-    let warnings: Vec<String> = sets.iter().filter_map(WindowSet::empty_reason).collect();
-    for w in &warnings {
-        progress.line(format!("warning: {w}"));
-    }
-
-    // 3. Train.
-    let clock = Clock::start();
-    let (runs, detail) =
-        train::train_stage(req, &c, &syn, &sets, &cfg, &settings, workers, progress)?;
-    stages.push(clock.stage("train", detail));
-
-    // 4. Evaluate every predictor on both test sets.
-    let clock = Clock::start();
-    let mut predictors: Vec<(Option<Side>, Predictor)> = Vec::new();
+/// Stage 4's predictors, in `--models` order: each learned model once per training side (the
+/// order of `runs`), each baseline once with no side.
+fn predictors_of(
+    req: &RunRequest,
+    runs: &[SideRun],
+) -> Result<Vec<(Option<Side>, Predictor)>, PipelineError> {
+    let mut predictors = Vec::new();
     for &m in &req.models {
         if m.is_learned() {
             for r in runs.iter().filter(|r| r.model == m) {
@@ -231,44 +289,52 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
             predictors.push((None, Predictor::baseline(m)?));
         }
     }
-    let evals = evaluate_all(&predictors, &sets, &cfg, &settings, req, workers, progress)?;
-    let computed = evals.iter().filter(|(_, _, cached)| !cached).count();
-    stages.push(clock.stage(
-        "evaluate",
-        format!(
-            "{} evaluations: {} cached, {computed} computed",
-            evals.len(),
-            evals.len() - computed
-        ),
-    ));
+    Ok(predictors)
+}
 
-    // 4b. The other draws of the crowd (`--seeds`).
-    let extra_draws = if req.seeds > 1 {
-        let clock = Clock::start();
-        let (draws, detail) = super::draws::extra_draws(
-            &super::draws::DrawsInput {
-                sc,
-                synthetic_dir: &c.synthetic_dir,
-                real_set: &sets[1],
-                models: &req.models,
-                preset: req.preset,
-                runs: &req.runs,
-                fresh: req.fresh,
-                cfg: &cfg,
-                settings: &settings,
-                workers,
-                seeds: req.seeds,
-            },
-            progress,
-        )?;
-        stages.push(clock.stage("draws", detail));
-        draws
-    } else {
-        Vec::new()
+/// Stage 4b: the `--seeds − 1` draws after the scenario's own ([`super::draws`]).
+fn draws_stage(
+    req: &RunRequest,
+    c: &Checked,
+    real_set: &WindowSet,
+    cfg: &MetricConfig,
+    settings: &EvalSettings,
+    workers: usize,
+    progress: &Progress,
+) -> Result<(Vec<crate::report::run::draws::Draw>, String), PipelineError> {
+    let input = super::draws::DrawsInput {
+        sc: &c.scenario,
+        synthetic_dir: &c.synthetic_dir,
+        real_set,
+        models: &req.models,
+        preset: req.preset,
+        runs: &req.runs,
+        fresh: req.fresh,
+        cfg,
+        settings,
+        workers,
+        seeds: req.seeds,
     };
+    super::draws::extra_draws(&input, progress)
+}
 
-    // 5. Crowd statistics.
-    let clock = Clock::start();
+/// Stage 5's result: both crowds' recordings and their statistics.
+struct Crowd {
+    synthetic_full: Vec<Recording>,
+    real_full: Vec<Recording>,
+    stats: [crate::data::stats::CrowdStats; 2],
+    json: serde_json::Value,
+}
+
+/// Stage 5: the crowd statistics of the whole synthetic recording (every part) beside the real
+/// test part's recordings.
+fn crowd_stage(
+    c: &Checked,
+    syn: &Dataset,
+    real_set: &WindowSet,
+    progress: &Progress,
+) -> Result<Crowd, PipelineError> {
+    let sc = &c.scenario;
     let synthetic_full: Vec<Recording> = [Part::Train, Part::Val, Part::Test]
         .into_iter()
         .map(|p| syn.load(&sc.name, p))
@@ -276,9 +342,9 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
         .into_iter()
         .flatten()
         .collect();
-    let real_full = sets[1].recordings.clone();
+    let real_full = real_set.recordings.clone();
     let stats = crate::report::run::figures::crowd_stats_pair(&synthetic_full, &real_full);
-    let crowd_stats = crate::report::run::figures::crowd_stats_json(&stats);
+    let json = crate::report::run::figures::crowd_stats_json(&stats);
     progress.line(format!(
         "[5/6] crowd statistics of {} ({} recordings) and {}/{} ({} recordings)",
         sc.name,
@@ -287,25 +353,12 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
         c.real_scene,
         real_full.len()
     ));
-    stages.push(clock.stage("crowd statistics", "computed".into()));
-
-    // 6. The report.
-    let k = assemble::Computed {
-        c,
-        sets,
-        runs,
-        predictors,
-        evals,
-        extra_draws,
+    Ok(Crowd {
         synthetic_full,
         real_full,
         stats,
-        crowd_stats,
-        warnings,
-        cfg,
-        settings,
-    };
-    Ok(assemble::assemble(req, k, stages, total))
+        json,
+    })
 }
 
 /// Every (predictor, test set) evaluation, from the cache when it has it. Returns
