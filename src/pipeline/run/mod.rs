@@ -24,6 +24,7 @@ use super::{EvalSettings, Evaluation, PipelineError, Predictor};
 use crate::data::{Dataset, Part, Protocol, Recording, WindowSet};
 use crate::eval::MetricConfig;
 use crate::model::ModelName;
+use crate::report::run::draws::Draw;
 use crate::report::run::figures::FigureData;
 use crate::report::run::{RunReport, Side, StageTime};
 use crate::scenario::{Scenario, limits_of, load_scenario_with};
@@ -199,7 +200,7 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
     );
     stages.push(clock.stage("evaluate", detail));
 
-    // 4b. The other draws of the crowd (`--seeds`).
+    // The other draws of the crowd (`--seeds`).
     let extra_draws = if req.seeds > 1 {
         let clock = Clock::start();
         let (draws, detail) = draws_stage(req, &c, &sets[1], &cfg, &settings, workers, progress)?;
@@ -301,7 +302,7 @@ fn draws_stage(
     settings: &EvalSettings,
     workers: usize,
     progress: &Progress,
-) -> Result<(Vec<crate::report::run::draws::Draw>, String), PipelineError> {
+) -> Result<(Vec<Draw>, String), PipelineError> {
     let input = super::draws::DrawsInput {
         sc: &c.scenario,
         synthetic_dir: &c.synthetic_dir,
