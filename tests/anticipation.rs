@@ -74,7 +74,7 @@ fn meeting(social_force: &str, dx: f64) -> (f64, f64) {
 
 #[test]
 fn anticipation_gives_way_earlier_in_a_head_on_meeting() {
-    // The elliptical repulsion alone, weak (V0 0.25 m²/s², as in the calibrated scenes): the
+    // The elliptical repulsion alone, weak (V0 0.25 m²/s², the calibrated scenes' until 2026-12-22): the
     // pair do not move apart sideways before they are 2 m apart, then step aside at the last
     // moment. With anticipation they start 4 m apart and give way gradually (measured: lateral
     // separation 0.198 m initially; at 3 m apart 0.198 without, 0.248 with anticipation).
@@ -120,4 +120,59 @@ fn anticipation_leaves_side_by_side_walkers_alone() {
             "{a:?} vs {b:?}"
         );
     }
+}
+
+/// The largest heading change over one recorded step (degrees) of any walker of `rows`.
+fn max_turn_deg(rows: &[crowdbench::data::recording::Row]) -> f64 {
+    let mut peds: Vec<i64> = rows.iter().map(|r| r.ped).collect();
+    peds.sort_unstable();
+    peds.dedup();
+    let mut worst: f64 = 0.0;
+    for ped in peds {
+        let mut p: Vec<_> = rows.iter().filter(|r| r.ped == ped).collect();
+        p.sort_by_key(|r| r.frame);
+        let heading: Vec<f64> = p
+            .windows(2)
+            .map(|w| (w[1].y - w[0].y).atan2(w[1].x - w[0].x))
+            .collect();
+        for h in heading.windows(2) {
+            let d = (h[1] - h[0] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            worst = worst.max(d.abs().to_degrees());
+        }
+    }
+    worst
+}
+
+#[test]
+fn strangers_passing_close_swerve_less_with_the_calibrated_avoidance() {
+    // Two strangers on opposite lanes 0.45 m apart (centre to centre; bodies of 0.2 m): they
+    // pass without touching if they walk straight. The elliptical repulsion at V0 0.25 m²/s²
+    // (the calibrated candidate until 2026-12-22) swerves them at the last moment, which is
+    // where the calibrated univ and zara2 turned 1° per step more than real walkers within
+    // 0.5 m; the candidate the calibration uses now (V0 0.1) swerves them less.
+    let passing = |social_force: &str| {
+        let text = street(
+            "passing",
+            1,
+            [
+                ([0.5, 3.775, 0.6, 3.78], [29.0, 0.0, 30.0, 8.0]),
+                ([29.4, 4.225, 29.5, 4.23], [0.0, 0.0, 1.0, 8.0]),
+            ],
+            social_force,
+            30.0,
+        );
+        let sc = parse_scenario(Path::new("passing.json"), text.as_bytes())
+            .unwrap_or_else(|e| panic!("{e}"));
+        max_turn_deg(&simulate(&sc, &mut |_, _| {}).unwrap().recording.rows)
+    };
+    let calibrated = crowdbench::calibrate::avoidance::Avoidance::Anticipation.social_force();
+    let before = crowdbench::scenario::spec::SocialForceSpec {
+        ped_v0_m2_s2: Some(0.25),
+        ..calibrated.clone()
+    };
+    let json = |f: &crowdbench::scenario::spec::SocialForceSpec| serde_json::to_string(f).unwrap();
+    let (old, new) = (passing(&json(&before)), passing(&json(&calibrated)));
+    println!("largest turn per step: V0 0.25 {old:.2}°, calibrated {new:.2}°");
+    assert!(new < old, "{new} vs {old}");
 }

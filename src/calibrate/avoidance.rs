@@ -3,11 +3,18 @@
 //! Helbing & Molnár's elliptical repulsion at its usual strength (V0 = 2.1 m²/s²) pushes
 //! companions walking abreast as hard as people about to collide, so in the UCY scenes the
 //! synthetic walkers turned 5–10× as much as the real ones when a neighbour was within 0.75 m.
-//! A weak repulsion (V0 = 0.25) with the power-law anticipation ([`crate::sim::forces::anticipation`],
+//! A weak repulsion (V0 = 0.1 m²/s²) with the power-law anticipation ([`crate::sim::forces::anticipation`],
 //! k = 0.5 m²/s², at most 1 m/s² per neighbour), which leaves walkers on parallel paths alone,
 //! brought those turns close to real there (README, "Calibrated scenes"; the constants from a
 //! grid of V0 ∈ {0.1, 0.25, 0.5, 2.1}, k ∈ {0, 0.5, 1, 1.5} and caps of 0.5–5 m/s² on the
-//! calibrated univ and zara2 against their whole recordings). In the BIWI scenes the annotation
+//! calibrated univ and zara2 against their whole recordings). Until 2026-12-22 the candidate's
+//! V0 was 0.25, the grid's best W1 sum; but the closest band (neighbour < 0.5 m) kept a median
+//! turn per step 1.0° above real on both, all of it in strangers passing within half a metre
+//! (`tools/close_turns.py`): the elliptical repulsion's exp(−b/σ) grows fastest at contact, and
+//! a stronger anticipation made it worse. At V0 0.1 every band's median came within 1° on
+//! copies of both scenes, and refitted, univ_like had all eight distances within 0.25. The
+//! W1-based motion miss barely sees the medians, which is why the grid had preferred 0.25.
+//! In the BIWI scenes the annotation
 //! noise dominates the turning, and the strong repulsion matched their spacing better. So the
 //! calibration fits the scene with each avoidance and keeps the one whose walking motion is
 //! closer to the real recording ([`motion_miss`]).
@@ -47,7 +54,7 @@ impl Avoidance {
         match self {
             Avoidance::Repulsion => bound,
             Avoidance::Anticipation => SocialForceSpec {
-                ped_v0_m2_s2: Some(0.25),
+                ped_v0_m2_s2: Some(0.1),
                 anticipation_k_m2_s2: Some(0.5),
                 anticipation_max_m_s2: Some(1.0),
                 ..bound
@@ -60,7 +67,7 @@ impl Avoidance {
         match self {
             Avoidance::Repulsion => "Helbing–Molnár repulsion",
             Avoidance::Anticipation => {
-                "weak repulsion (V0 0.25 m²/s²) with power-law anticipation (k 0.5 m²/s²)"
+                "weak repulsion (V0 0.1 m²/s²) with power-law anticipation (k 0.5 m²/s²)"
             }
         }
     }
