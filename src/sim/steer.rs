@@ -4,8 +4,8 @@
 //! from `world` (the rapier2d world that moves the bodies) when the anticipation term grew it.
 
 use super::forces::{
-    V2, add, anticipation, cap_speed, dead_zone, driving, fov_weight, grid_index, group_cohesion,
-    hold_driving, norm, obstacle_repulsion, ped_repulsion, scale, sub, unit,
+    V2, add, anticipation, cap_speed, dead_zone, driving, fov_weight_normed, grid_index,
+    group_cohesion, hold_driving, norm, obstacle_repulsion, ped_repulsion_normed, scale, sub, unit,
 };
 use super::route::{Field, Raster};
 use super::wander::rotate;
@@ -149,6 +149,8 @@ impl Env {
 
 /// A uniform grid of agent indices (cell = the interaction cutoff), rebuilt every step. Agents
 /// go into their cells in id order, so neighbour sums do not depend on the order of the input.
+/// It also holds each agent's next step `v·Δt` of the elliptical repulsion and its length,
+/// computed once per step rather than once per pair.
 #[derive(Debug, Default)]
 pub struct Grid {
     origin: V2,
@@ -158,6 +160,7 @@ pub struct Grid {
     items: Vec<u32>,
     cell_of: Vec<u32>,
     order: Vec<u32>,
+    steps: Vec<(V2, f64)>,
 }
 
 impl Grid {
@@ -229,18 +232,22 @@ struct Walker<'a> {
     index: usize,
     state: &'a AgentState,
     heading: V2,
+    /// `|heading|` (1, or 0 for a walker with nowhere to go), for the field of view.
+    heading_norm: f64,
     standing: bool,
 }
 
 /// `acc` plus the pushes of neighbour `agents[j]` on `me`: the anticipation (walkers only,
 /// within the anticipation's range), then the elliptical repulsion (within [`PED_CUTOFF_M`]),
 /// each weighted by the field of view, in that fixed order so the sums keep their bits. The
-/// pair's gap is measured once, by its lower id.
+/// pair's gap is measured once, by its lower id. `steps[j]` is `agents[j]`'s next step and its
+/// length; the pair's distance is taken once, for the gap, the repulsion and the field of view.
 fn add_neighbour(
     mut acc: V2,
     me: &Walker<'_>,
     j: usize,
     agents: &[AgentState],
+    steps: &[(V2, f64)],
     env: &Env,
     m: &mut StepMeasure,
 ) -> V2 {
@@ -253,10 +260,13 @@ fn add_neighbour(
     if d2 > env.range2 {
         return acc;
     }
+    let d = d2.sqrt();
     let w = || {
-        fov_weight(
+        fov_weight_normed(
             me.heading,
+            me.heading_norm,
             scale(r, -1.0),
+            d,
             env.cos_half_fov,
             p.fov_outside_weight,
         )
@@ -278,13 +288,14 @@ fn add_neighbour(
         return acc;
     }
     if a.id < b.id {
-        let gap = d2.sqrt() - a.radius - b.radius;
+        let gap = d - a.radius - b.radius;
         m.min_pair_gap_m = m.min_pair_gap_m.min(gap);
         if gap < -PENETRATION_TOL_M {
             m.overlaps += 1;
         }
     }
-    let f = ped_repulsion(r, scale(b.vel, p.ped_step_s), p.ped_v0_m2_s2, p.ped_sigma_m);
+    let (step, step_norm) = steps[j];
+    let f = ped_repulsion_normed(r, d, step, step_norm, p.ped_v0_m2_s2, p.ped_sigma_m);
     add(acc, scale(f, w()))
 }
 
@@ -334,6 +345,11 @@ pub fn desired_velocities(
         hi = [hi[0].max(a.pos[0]), hi[1].max(a.pos[1])];
     }
     grid.build(agents, lo, hi);
+    grid.steps.clear();
+    grid.steps.extend(agents.iter().map(|a| {
+        let step = scale(a.vel, p.ped_step_s);
+        (step, norm(step))
+    }));
     // Group centroids, summed in id order (grid.order) so they do not depend on input order.
     let mut groups: std::collections::BTreeMap<u32, (V2, usize)> = Default::default();
     for &i in &grid.order {
@@ -375,6 +391,7 @@ pub fn desired_velocities(
             index: i,
             state: a,
             heading,
+            heading_norm: norm(heading),
             standing,
         };
         let c = grid.cell(a.pos);
@@ -389,7 +406,7 @@ pub fn desired_velocities(
                 let cell = (y * grid.nx as isize + x) as usize;
                 let (s, t) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
                 for &j in &grid.items[s..t] {
-                    acc = add_neighbour(acc, &me, j as usize, agents, env, &mut m);
+                    acc = add_neighbour(acc, &me, j as usize, agents, &grid.steps, env, &mut m);
                 }
             }
         }

@@ -58,13 +58,19 @@ pub fn driving(e: V2, v0: f64, v: V2, tau_s: f64) -> V2 {
 /// Returns `−∇_r V = (V0/σ)·exp(−b/σ)·∂b/∂r` (pointing away from β). `step` is `v_β·Δt`.
 #[inline]
 pub fn ped_repulsion(r: V2, step: V2, v0_m2_s2: f64, sigma_m: f64) -> V2 {
-    let nr = norm(r);
+    ped_repulsion_normed(r, norm(r), step, norm(step), v0_m2_s2, sigma_m)
+}
+
+/// [`ped_repulsion`] with the lengths `nr = |r|` and `ny = |step|` already known: the steering
+/// loop has `|r|` from the pair's distance check and each neighbour's `|step|` from once per
+/// step, instead of two more square roots per pair (the same bits: `norm` is one expression).
+#[inline]
+pub fn ped_repulsion_normed(r: V2, nr: f64, step: V2, ny: f64, v0_m2_s2: f64, sigma_m: f64) -> V2 {
     if nr < 1e-9 {
         return [0.0, 0.0];
     }
     let ry = sub(r, step);
     let nry = norm(ry);
-    let ny = norm(step);
     let s = nr + nry;
     let b = 0.5 * (s * s - ny * ny).max(0.0).sqrt();
     if b < 1e-9 {
@@ -139,7 +145,21 @@ pub fn anticipation(
 /// within ±fov/2 of α's heading `e`, else `outside`. `cos_half_fov` = cos(fov/2).
 #[inline]
 pub fn fov_weight(e: V2, to_other: V2, cos_half_fov: f64, outside: f64) -> f64 {
-    if dot(e, to_other) >= norm(to_other) * norm(e) * cos_half_fov {
+    fov_weight_normed(e, norm(e), to_other, norm(to_other), cos_half_fov, outside)
+}
+
+/// [`fov_weight`] with `ne = |e|` and `n_other = |to_other|` already known (the heading's
+/// length once per walker, the distance once per pair).
+#[inline]
+pub fn fov_weight_normed(
+    e: V2,
+    ne: f64,
+    to_other: V2,
+    n_other: f64,
+    cos_half_fov: f64,
+    outside: f64,
+) -> f64 {
+    if dot(e, to_other) >= n_other * ne * cos_half_fov {
         1.0
     } else {
         outside
