@@ -8,9 +8,12 @@ use super::forces::{
     group_cohesion, hold_driving, norm, obstacle_repulsion, ped_repulsion_normed, scale, sub, unit,
 };
 use super::route::{Field, Raster};
+
+mod grid;
 use super::wander::rotate;
 use crate::geometry::Obstacle;
 use crate::scenario::{Rect, Region, SocialForce};
+pub use grid::Grid;
 
 /// Pedestrians farther apart than this do not interact, metres.
 pub const PED_CUTOFF_M: f64 = 2.5;
@@ -147,62 +150,6 @@ impl Env {
     }
 }
 
-/// A uniform grid of agent indices (cell = the interaction cutoff), rebuilt every step. Agents
-/// go into their cells in id order, so neighbour sums do not depend on the order of the input.
-/// It also holds each agent's next step `v·Δt` of the elliptical repulsion and its length,
-/// computed once per step rather than once per pair.
-#[derive(Debug, Default)]
-pub struct Grid {
-    origin: V2,
-    nx: usize,
-    ny: usize,
-    start: Vec<u32>,
-    items: Vec<u32>,
-    cell_of: Vec<u32>,
-    order: Vec<u32>,
-    steps: Vec<(V2, f64)>,
-}
-
-impl Grid {
-    fn build(&mut self, agents: &[AgentState], lo: V2, hi: V2) {
-        self.origin = [lo[0] - PED_CUTOFF_M, lo[1] - PED_CUTOFF_M];
-        self.nx = (((hi[0] - self.origin[0]) / PED_CUTOFF_M).ceil() as usize + 1).max(1);
-        self.ny = (((hi[1] - self.origin[1]) / PED_CUTOFF_M).ceil() as usize + 1).max(1);
-        let ncell = self.nx * self.ny;
-        self.start.clear();
-        self.start.resize(ncell + 1, 0);
-        self.cell_of.clear();
-        for a in agents {
-            let c = self.cell(a.pos);
-            self.cell_of.push(c as u32);
-            self.start[c + 1] += 1;
-        }
-        for c in 0..ncell {
-            self.start[c + 1] += self.start[c];
-        }
-        self.order.clear();
-        self.order.extend(0..agents.len() as u32);
-        if !agents.windows(2).all(|w| w[0].id < w[1].id) {
-            self.order.sort_by_key(|&i| agents[i as usize].id);
-        }
-        self.items.clear();
-        self.items.resize(agents.len(), 0);
-        let mut fill: Vec<u32> = self.start[..ncell].to_vec();
-        for &i in &self.order {
-            let c = self.cell_of[i as usize] as usize;
-            self.items[fill[c] as usize] = i;
-            fill[c] += 1;
-        }
-    }
-
-    #[inline]
-    fn cell(&self, p: V2) -> usize {
-        let i = grid_index(p[0] - self.origin[0], PED_CUTOFF_M, self.nx);
-        let j = grid_index(p[1] - self.origin[1], PED_CUTOFF_M, self.ny);
-        j * self.nx + i
-    }
-}
-
 /// What one step measured: closest approach to an obstacle and between bodies.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepMeasure {
@@ -297,6 +244,35 @@ fn add_neighbour(
     let (step, step_norm) = steps[j];
     let f = ped_repulsion_normed(r, d, step, step_norm, p.ped_v0_m2_s2, p.ped_sigma_m);
     add(acc, scale(f, w()))
+}
+
+/// `acc` plus the pushes of every pedestrian in the grid cells around `me` (3 × 3, more with
+/// anticipation), cell by cell in a fixed order ([`add_neighbour`]).
+fn add_neighbours(
+    mut acc: V2,
+    me: &Walker<'_>,
+    grid: &Grid,
+    agents: &[AgentState],
+    env: &Env,
+    m: &mut StepMeasure,
+) -> V2 {
+    let c = grid.cell(me.state.pos);
+    let (ci, cj) = ((c % grid.nx) as isize, (c / grid.nx) as isize);
+    let reach = env.reach;
+    for dj in -reach..=reach {
+        for di in -reach..=reach {
+            let (x, y) = (ci + di, cj + dj);
+            if x < 0 || y < 0 || x >= grid.nx as isize || y >= grid.ny as isize {
+                continue;
+            }
+            let cell = (y * grid.nx as isize + x) as usize;
+            let (s, t) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
+            for &j in &grid.items[s..t] {
+                acc = add_neighbour(acc, me, j as usize, agents, &grid.steps, env, m);
+            }
+        }
+    }
+    acc
 }
 
 /// `acc` plus the repulsion of every obstacle near `a` from its nearest point, the clearances
@@ -394,22 +370,7 @@ pub fn desired_velocities(
             heading_norm: norm(heading),
             standing,
         };
-        let c = grid.cell(a.pos);
-        let (ci, cj) = ((c % grid.nx) as isize, (c / grid.nx) as isize);
-        let reach = env.reach;
-        for dj in -reach..=reach {
-            for di in -reach..=reach {
-                let (x, y) = (ci + di, cj + dj);
-                if x < 0 || y < 0 || x >= grid.nx as isize || y >= grid.ny as isize {
-                    continue;
-                }
-                let cell = (y * grid.nx as isize + x) as usize;
-                let (s, t) = (grid.start[cell] as usize, grid.start[cell + 1] as usize);
-                for &j in &grid.items[s..t] {
-                    acc = add_neighbour(acc, &me, j as usize, agents, &grid.steps, env, &mut m);
-                }
-            }
-        }
+        acc = add_neighbours(acc, &me, grid, agents, env, &mut m);
         acc = add_obstacles(acc, a, env, &mut m);
         if standing {
             let hold = hold_driving(to_target, a.vel, a.v0, p.hold_slack_m, p.tau_s);
