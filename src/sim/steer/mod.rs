@@ -1,18 +1,19 @@
 //! The steering model (stage: the frozen snapshot of all agents → their new velocities): the
-//! static environment ([`Env`]: floor fields, the obstacle index), the neighbour grid, and
-//! [`desired_velocities`], which sums the social-force terms of `forces` for every agent. Split
-//! from `world` (the rapier2d world that moves the bodies) when the anticipation term grew it.
+//! static environment ([`Env`]: floor fields, the obstacle index), the neighbour grid ([`Grid`],
+//! in `grid.rs`), and [`desired_velocities`], which sums the social-force terms of `forces` for
+//! every agent. Split from `world` (the rapier2d world that moves the bodies) when the
+//! anticipation term grew it.
 
 use super::forces::{
     V2, add, anticipation, cap_speed, dead_zone, driving, fov_weight_normed, grid_index,
     group_cohesion, hold_driving, norm, obstacle_repulsion, ped_repulsion_normed, scale, sub, unit,
 };
 use super::route::{Field, Raster};
-
-mod grid;
 use super::wander::rotate;
 use crate::geometry::Obstacle;
 use crate::scenario::{Rect, Region, SocialForce};
+
+mod grid;
 pub use grid::Grid;
 
 /// Pedestrians farther apart than this do not interact, metres.
