@@ -4,6 +4,8 @@
 
 use std::path::Path;
 
+use crowdbench::data::Recording;
+use crowdbench::data::stats::turn_angle_deg;
 use crowdbench::scenario::parse_scenario;
 use crowdbench::sim::simulate;
 
@@ -46,14 +48,18 @@ fn head_on(social_force: &str) -> String {
     )
 }
 
+/// The recording of the scenario `text` (named `name` in messages), simulated.
+fn recorded(name: &str, text: &str) -> Recording {
+    let sc = parse_scenario(Path::new(name), text.as_bytes()).unwrap_or_else(|e| panic!("{e}"));
+    simulate(&sc, &mut |_, _| {})
+        .unwrap_or_else(|e| panic!("{e}"))
+        .recording
+}
+
 /// The pair's lateral (y) separation at the first sample where they are at most `dx` apart
 /// along the street, and their closest distance over the run.
 fn meeting(social_force: &str, dx: f64) -> (f64, f64) {
-    let text = head_on(social_force);
-    let sc = parse_scenario(Path::new("head_on.json"), text.as_bytes())
-        .unwrap_or_else(|e| panic!("{e}"));
-    let out = simulate(&sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"));
-    let rows = &out.recording.rows;
+    let rows = &recorded("head_on.json", &head_on(social_force)).rows;
     let mut frames: Vec<i64> = rows.iter().map(|r| r.frame).collect();
     frames.sort_unstable();
     frames.dedup();
@@ -108,8 +114,7 @@ fn anticipation_leaves_side_by_side_walkers_alone() {
             social_force,
             20.0,
         );
-        let sc = parse_scenario(Path::new("abreast.json"), text.as_bytes()).unwrap();
-        simulate(&sc, &mut |_, _| {}).unwrap().recording.rows
+        recorded("abreast.json", &text).rows
     };
     let plain = pair(r#"{"ped_v0_m2_s2": 0.25}"#);
     let ant = pair(r#"{"ped_v0_m2_s2": 0.25, "anticipation_k_m2_s2": 0.5}"#);
@@ -122,23 +127,16 @@ fn anticipation_leaves_side_by_side_walkers_alone() {
     }
 }
 
-/// The largest heading change over one recorded step (degrees) of any walker of `rows`.
-fn max_turn_deg(rows: &[crowdbench::data::recording::Row]) -> f64 {
-    let mut peds: Vec<i64> = rows.iter().map(|r| r.ped).collect();
-    peds.sort_unstable();
-    peds.dedup();
+/// The largest heading change over one recorded step (degrees) of any walker of `rec`.
+fn max_turn_deg(rec: &Recording) -> f64 {
     let mut worst: f64 = 0.0;
-    for ped in peds {
-        let mut p: Vec<_> = rows.iter().filter(|r| r.ped == ped).collect();
-        p.sort_by_key(|r| r.frame);
-        let heading: Vec<f64> = p
+    for track in rec.tracks().values() {
+        let steps: Vec<[f64; 2]> = track
             .windows(2)
-            .map(|w| (w[1].y - w[0].y).atan2(w[1].x - w[0].x))
+            .map(|w| [w[1].1[0] - w[0].1[0], w[1].1[1] - w[0].1[1]])
             .collect();
-        for h in heading.windows(2) {
-            let d = (h[1] - h[0] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
-            worst = worst.max(d.abs().to_degrees());
+        for d in steps.windows(2) {
+            worst = worst.max(turn_angle_deg(d[0], d[1]));
         }
     }
     worst
@@ -162,9 +160,7 @@ fn strangers_passing_close_swerve_less_with_the_calibrated_avoidance() {
             social_force,
             30.0,
         );
-        let sc = parse_scenario(Path::new("passing.json"), text.as_bytes())
-            .unwrap_or_else(|e| panic!("{e}"));
-        max_turn_deg(&simulate(&sc, &mut |_, _| {}).unwrap().recording.rows)
+        max_turn_deg(&recorded("passing.json", &text))
     };
     let calibrated = crowdbench::calibrate::avoidance::Avoidance::Anticipation.social_force();
     let before = crowdbench::scenario::spec::SocialForceSpec {

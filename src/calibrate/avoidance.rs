@@ -62,13 +62,14 @@ impl Avoidance {
         }
     }
 
-    /// For the scenario's description.
-    pub fn describe(self) -> &'static str {
-        match self {
-            Avoidance::Repulsion => "Helbing–Molnár repulsion",
-            Avoidance::Anticipation => {
-                "weak repulsion (V0 0.1 m²/s²) with power-law anticipation (k 0.5 m²/s²)"
+    /// For the scenario's description (the constants read from [`Avoidance::social_force`]).
+    pub fn describe(self) -> String {
+        let f = self.social_force();
+        match (f.ped_v0_m2_s2, f.anticipation_k_m2_s2) {
+            (Some(v0), Some(k)) => {
+                format!("weak repulsion (V0 {v0} m²/s²) with power-law anticipation (k {k} m²/s²)")
             }
+            _ => "Helbing–Molnár repulsion".to_string(),
         }
     }
 }
