@@ -19,7 +19,7 @@ fn bytes(run: &std::path::Path, file: &str) -> Vec<u8> {
 fn weights_sha(run: &std::path::Path) -> String {
     match Predictor::open(run).expect("open run") {
         Predictor::Learned(c) => c.weights_sha256,
-        Predictor::Baseline(m) => panic!("{} is a baseline", m.name()),
+        other => panic!("{} is not one checkpoint", other.label()),
     }
 }
 

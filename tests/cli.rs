@@ -382,6 +382,59 @@ fn train_eval_and_the_six_model_table_at_quick() {
         serde_json::from_str(&std::fs::read_to_string(again.join("table.json")).unwrap()).unwrap();
     assert_eq!(cached(&doc2), vec![true; 6], "{second}");
     assert_eq!(md, std::fs::read_to_string(again.join("table.md")).unwrap());
+
+    // A seed ensemble of two: the seed-42 run above is its first member, the second is trained
+    // at seed 43 beside it, and the pair is one row.
+    let x2 = dir.path().join("table_x2");
+    let o = bench(
+        &root(),
+        &[
+            "table",
+            "--dataset",
+            "eth_ucy",
+            "--scenes",
+            "hotel",
+            "--models",
+            "hho,cvm",
+            "--preset",
+            "quick",
+            "--members",
+            "2",
+            "--runs",
+            &runs.display().to_string(),
+            "--out",
+            &x2.display().to_string(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let log = stderr(&o);
+    assert!(log.contains("hho on eth_ucy/hotel: reused ("), "{log}");
+    assert!(
+        log.contains("hho on eth_ucy/hotel (seed 43): trained ("),
+        "{log}"
+    );
+    let member = runs.join("eth_ucy/hotel/hho_quick_seed43");
+    assert!(member.join("best/model.bpk").is_file());
+    let md = std::fs::read_to_string(x2.join("table.md")).unwrap();
+    assert!(md.contains("| hho_x2 (quick) | "), "{md}");
+    let member_s = member.display().to_string();
+    let o = bench(
+        &root(),
+        &["eval", "--checkpoint", &run_s, "--checkpoint", &member_s],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("hho_x2 (seed ensemble of 2 checkpoints"),
+        "{}",
+        stdout(&o)
+    );
+    // The same run twice is not an ensemble.
+    let o = bench(
+        &root(),
+        &["eval", "--checkpoint", &run_s, "--checkpoint", &run_s],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("seed 42 again"), "{}", stderr(&o));
 }
 
 #[test]

@@ -11,6 +11,7 @@ mod contact;
 mod cv_origin;
 mod data;
 mod displacement_loss;
+mod ensemble;
 mod eval;
 mod fuzz;
 mod geometry;

@@ -37,9 +37,12 @@ pub struct EvalArgs {
     #[arg(long, default_value_t = 0.2)]
     pub body_radius_m: f64,
     /// Run directory of a learned model (`bench train --out`): its run.json names the model, the
-    /// dataset and the scene it was trained on; its best checkpoint is scored.
+    /// dataset and the scene it was trained on; its best checkpoint is scored. Given two or more
+    /// times: a seed ensemble of those runs (same model, config and split, different `bench
+    /// train --seed`), scored as one predictor named `<model>_x<K>`: the mean of the members'
+    /// mean rollouts, and their samples mixed (README, "Seed ensembles").
     #[arg(long)]
-    pub checkpoint: Option<PathBuf>,
+    pub checkpoint: Vec<PathBuf>,
     /// Seed of the sampled rollouts of a learned model.
     #[arg(long, default_value_t = 0)]
     pub sample_seed: u64,
@@ -58,9 +61,9 @@ pub struct EvalArgs {
 
 /// The predictor the arguments name.
 fn predictor(a: &EvalArgs) -> anyhow::Result<Predictor> {
-    match (&a.checkpoint, a.model) {
+    match (a.checkpoint.first(), a.model) {
         (Some(dir), model) => {
-            let p = Predictor::open(dir)?;
+            let p = Predictor::open_ensemble(&a.checkpoint)?;
             if let Some(m) = model.filter(|&m| m != p.model()) {
                 return Err(super::UsageError(format!(
                     "--model {}: the checkpoint {} is a `{}` run; expected --model {} or no --model",
@@ -145,13 +148,8 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
         if let Some(why) = set.empty_reason() {
             eprintln!("warning: {why}");
         }
-        let e = evaluate(&predictor, set, &cfg, &settings, 0).with_context(|| {
-            format!(
-                "evaluating {} on {}",
-                predictor.model().name(),
-                set.describe()
-            )
-        })?;
+        let e = evaluate(&predictor, set, &cfg, &settings, 0)
+            .with_context(|| format!("evaluating {} on {}", predictor.label(), set.describe()))?;
         rows.push(e.row.clone());
         if let Some(dir) = &a.predictions {
             for (i, rec) in set.recordings.iter().enumerate() {
@@ -176,9 +174,7 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
                     files.ground_truth,
                 ));
                 ndjson.push((
-                    dir.join(predictor.model().name())
-                        .join(&set.scene)
-                        .join(&name),
+                    dir.join(predictor.label()).join(&set.scene).join(&name),
                     files.predictions,
                 ));
             }
@@ -205,7 +201,11 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
             "dataset": {"name": ds.card.name, "path": ds.root.display().to_string()},
             "split": a.split.name(),
             "test_sets": sets.iter().map(WindowSet::describe).collect::<Vec<_>>(),
-            "checkpoint": a.checkpoint.as_ref().map(|p| p.display().to_string()),
+            "checkpoint": match &a.checkpoint[..] {
+                [] => serde_json::Value::Null,
+                [one] => json!(one.display().to_string()),
+                all => json!(all.iter().map(|p| p.display().to_string()).collect::<Vec<_>>()),
+            },
             "rows": rows,
         });
         let text = serde_json::to_string_pretty(&doc)? + "\n";
@@ -238,6 +238,19 @@ fn header(p: &Predictor, ds: &Dataset, part: Part, settings: &EvalSettings) -> S
             c.info.scene,
             c.info.dataset,
             c.info.config.preset.name(),
+            settings.describe()
+        ),
+        Predictor::Ensemble(m) => format!(
+            "{} (seed ensemble of {} checkpoints: {}; trained on the {} split of {}, preset {}; {})",
+            p.label(),
+            m.len(),
+            m.iter()
+                .map(|c| format!("{} (seed {})", c.dir.display(), c.info.config.seed))
+                .collect::<Vec<_>>()
+                .join(", "),
+            m[0].info.scene,
+            m[0].info.dataset,
+            m[0].info.config.preset.name(),
             settings.describe()
         ),
     };

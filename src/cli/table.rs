@@ -56,6 +56,12 @@ pub struct TableArgs {
     /// numbers do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub jobs: usize,
+    /// Runs per learned model and scene: K ≥ 2 trains a seed ensemble (the preset's seed 42 in
+    /// the canonical run directory, seeds 43 … 41 + K in `<model>_<preset>_seed<S>` beside it)
+    /// and scores it as one row `<model>_xK`: the mean of the members' mean rollouts, their
+    /// samples mixed (README, "Seed ensembles"). 1: one run each.
+    #[arg(long, default_value_t = 1)]
+    pub members: usize,
 }
 
 /// `reports/table_<dataset>_<preset>[_scenes-…][_models-…]`: named after what it holds.
@@ -68,6 +74,9 @@ fn default_out(ds: &Dataset, a: &TableArgs, scenes: &[String]) -> PathBuf {
     if a.models != all {
         let m: Vec<&str> = a.models.iter().map(|m| m.name()).collect();
         name += &format!("_models-{}", m.join("-"));
+    }
+    if a.members > 1 {
+        name += &format!("_x{}", a.members);
     }
     PathBuf::from("reports").join(name)
 }
@@ -89,6 +98,13 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| default_out(&ds, &a, &scenes));
     // Before hours of work: the output must be writable and not somebody else's directory.
     check_output(&out, "table.json")?;
+    if !(1..=20).contains(&a.members) {
+        return Err(super::UsageError(format!(
+            "--members: found {}, expected 1 to 20 runs per learned model and scene",
+            a.members
+        ))
+        .into());
+    }
     let settings = EvalSettings::for_preset(a.preset, a.sample_seed).with_sampling(a.sampling);
     let req = TableRequest {
         dataset: ds.clone(),
@@ -98,6 +114,7 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         runs: a.runs.clone(),
         settings,
         workers: a.jobs,
+        members: a.members,
     };
     let progress = Progress::new(true);
     progress.line(estimate::table_line(&req)?);

@@ -89,6 +89,10 @@ pub struct TrainArgs {
     /// themselves, every preset's).
     #[arg(long)]
     pub weight_average: Option<f64>,
+    /// Override the preset's seed (42) of the weight initialisation, the shuffling and the
+    /// rotations: another draw of the same model and config (the members of a seed ensemble).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Override the preset's hidden size of the edge LSTMs (temporal, spatial, obstacle;
     /// `default` 32, `paper` 256).
     #[arg(long)]
@@ -207,6 +211,10 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
         let what = "a decay per step, 0 ≤ D < 1 (0: off)";
         let d = checked("--weight-average", d, decay, what)?;
         cfg.weight_average = (d > 0.0).then_some(d);
+    }
+    if let Some(seed) = a.seed {
+        cfg.seed = seed;
+        cfg.forecaster.seed = seed;
     }
     Ok(())
 }

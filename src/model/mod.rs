@@ -8,6 +8,7 @@
 pub mod backend;
 pub mod baselines;
 pub mod batch;
+pub mod ensemble;
 pub mod forecaster;
 pub mod input_scale;
 pub mod interaction;

@@ -159,6 +159,7 @@ fn train_draws(
                         preset: inp.preset,
                         runs: inp.runs.to_path_buf(),
                         fresh: inp.fresh,
+                        seed: None,
                     },
                 )
             })

@@ -4,9 +4,9 @@
 
 use super::cache::EvalCache;
 use super::evaluate::EvalSettings;
-use super::job::{finished_run, locate, run_dir};
+use super::job::{finished_run, locate, member_dir, run_dir};
 use super::predictor::Predictor;
-use super::table::TableRequest;
+use super::table::{TableRequest, member_seed};
 use super::{During, PipelineError};
 use crate::data::{Part, WindowSet};
 use crate::eval::MetricConfig;
@@ -147,15 +147,25 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
                     let train_cfg = TrainConfig::preset(req.preset, m)?;
                     let canonical =
                         run_dir(&req.runs, &req.dataset.card.name, scene, m, req.preset);
-                    let dir = locate(&canonical, &train_cfg, digest);
-                    if finished_run(&dir).is_none() {
-                        to_train += 1;
-                        let crowd = crowd.get_or_insert_with(|| TrainCrowd::of(train));
-                        total += train_s(&train_cfg, crowd);
-                        None
-                    } else {
-                        Predictor::open(&dir).ok()
+                    // Every member of an ensemble is a run of its own (see `table::member_seed`).
+                    let mut dirs = Vec::new();
+                    for k in 0..req.members.max(1) {
+                        let mut cfg = train_cfg.clone();
+                        let mut dir = canonical.clone();
+                        if let Some(seed) = member_seed(req.preset, m, k) {
+                            cfg.seed = seed;
+                            cfg.forecaster.seed = seed;
+                            dir = member_dir(&canonical, seed);
+                        }
+                        let dir = locate(&dir, &cfg, digest);
+                        if finished_run(&dir).is_none() {
+                            to_train += 1;
+                            let crowd = crowd.get_or_insert_with(|| TrainCrowd::of(train));
+                            total += train_s(&cfg, crowd);
+                        }
+                        dirs.push(dir);
                     }
+                    Predictor::open_ensemble(&dirs).ok()
                 }
                 _ => Predictor::baseline(m).ok(),
             };

@@ -130,7 +130,7 @@ pub fn evaluate(
             &set.dataset,
             &set.scene,
             set.part.name(),
-            predictor.model().name(),
+            &predictor.label(),
         )
         .with_sampled(sampled);
     row.preset = predictor.preset().map(|p| p.name().to_string());

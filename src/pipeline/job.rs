@@ -47,6 +47,10 @@ pub struct TrainJob {
     pub runs: PathBuf,
     /// Retrain even when a finished run with the same config and data exists (it is replaced).
     pub fresh: bool,
+    /// Train at this seed instead of the preset's (a member of a seed ensemble): the run lives
+    /// in `<model>_<preset>_seed<S>` beside the canonical directory. `None` or the preset's own
+    /// seed: the canonical run.
+    pub seed: Option<u64>,
 }
 
 /// How a run came to be.
@@ -94,6 +98,16 @@ pub fn run_dir(
     root.join(dataset)
         .join(scene)
         .join(format!("{}_{}", model.name(), preset.name()))
+}
+
+/// The directory of the seed-`seed` member of the ensemble whose canonical run is `canonical`:
+/// `<model>_<preset>_seed<S>` beside it.
+pub fn member_dir(canonical: &Path, seed: u64) -> PathBuf {
+    let name = canonical
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    canonical.with_file_name(format!("{name}_seed{seed}"))
 }
 
 /// Whether `dir` holds a run of exactly this config and data.
@@ -152,10 +166,13 @@ impl TrainJob {
     /// `model on dataset/scene`, for messages.
     pub fn label(&self) -> String {
         format!(
-            "{} on {}/{}",
+            "{} on {}/{}{}",
             self.model.name(),
             self.dataset_name(),
-            self.scene
+            self.scene,
+            self.member_seed()
+                .map(|s| format!(" (seed {s})"))
+                .unwrap_or_default()
         )
     }
 
@@ -171,9 +188,20 @@ impl TrainJob {
         }
     }
 
-    /// The preset's config for this model.
+    /// The preset's config for this model (at [`TrainJob::seed`] when given).
     pub fn config(&self) -> Result<TrainConfig, PipelineError> {
-        Ok(TrainConfig::preset(self.preset, self.model)?)
+        let mut cfg = TrainConfig::preset(self.preset, self.model)?;
+        if let Some(seed) = self.seed {
+            cfg.seed = seed;
+            cfg.forecaster.seed = seed;
+        }
+        Ok(cfg)
+    }
+
+    /// The seed of an ensemble member other than the preset's own, which names its directory.
+    fn member_seed(&self) -> Option<u64> {
+        let preset_seed = TrainConfig::preset(self.preset, self.model).map(|c| c.seed);
+        self.seed.filter(|&s| preset_seed.map_or(true, |p| p != s))
     }
 
     /// Finds where the run lives and whether it is finished (loads the training data, whose
@@ -182,13 +210,16 @@ impl TrainJob {
         let cfg = self.config()?;
         let (train_recs, val_recs) = self.recordings()?;
         let digest = data_digest(&train_recs, &val_recs);
-        let canonical = run_dir(
+        let mut canonical = run_dir(
             &self.runs,
             self.dataset_name(),
             &self.scene,
             self.model,
             self.preset,
         );
+        if let Some(seed) = self.member_seed() {
+            canonical = member_dir(&canonical, seed);
+        }
         let dir = locate(&canonical, &cfg, &digest);
         let finished = if self.fresh {
             None

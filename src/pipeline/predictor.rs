@@ -7,7 +7,8 @@ use super::PipelineError;
 use super::evaluate::EvalSettings;
 use crate::data::{WindowPrediction, WindowSet};
 use crate::eval::SampledScores;
-use crate::model::predict::{PredictConfig, nll, predict};
+use crate::model::ensemble::combine;
+use crate::model::predict::{PredictConfig, Predictions, nll, predict};
 use crate::model::{Forecaster, ModelName, backend, predict_baseline};
 use crate::train::{Preset, RunInfo, open_run};
 use burn::module::{Module, ModuleVisitor, Param};
@@ -66,11 +67,14 @@ pub fn weights_digest(model: &Forecaster) -> (String, usize, usize) {
     (digest, h.non_finite, h.values)
 }
 
-/// A baseline or a checkpoint.
+/// A baseline, a checkpoint, or a seed ensemble of checkpoints ([`crate::model::ensemble`]).
 #[derive(Debug, Clone)]
 pub enum Predictor {
     Baseline(ModelName),
     Learned(Box<Checkpoint>),
+    /// Two or more checkpoints of one model, config, dataset and scene, trained at different
+    /// seeds (checked by [`Predictor::open_ensemble`]).
+    Ensemble(Vec<Checkpoint>),
 }
 
 impl Predictor {
@@ -104,48 +108,133 @@ impl Predictor {
         })))
     }
 
+    /// Opens the run directories of a seed ensemble (one directory: that checkpoint alone).
+    /// Every member must be a run of the same model, preset, dataset, scene, training data and
+    /// config but for the seeds, and no two may share a seed.
+    pub fn open_ensemble(dirs: &[PathBuf]) -> Result<Predictor, PipelineError> {
+        if let [dir] = dirs {
+            return Predictor::open(dir);
+        }
+        let mut members = Vec::with_capacity(dirs.len());
+        for dir in dirs {
+            match Predictor::open(dir)? {
+                Predictor::Learned(c) => members.push(*c),
+                _ => unreachable!("Predictor::open gives a checkpoint"),
+            }
+        }
+        let Some(first) = members.first() else {
+            return Err(PipelineError::Usage(
+                "an ensemble needs at least one checkpoint".into(),
+            ));
+        };
+        let unseeded = |c: &Checkpoint| {
+            let mut cfg = c.info.config.clone();
+            cfg.seed = 0;
+            cfg.forecaster.seed = 0;
+            serde_json::to_string(&cfg).unwrap_or_default()
+        };
+        let base = unseeded(first);
+        let mut seeds = vec![first.info.config.seed];
+        for c in &members[1..] {
+            let same = (&c.info.dataset, &c.info.scene, &c.info.data_digest)
+                == (
+                    &first.info.dataset,
+                    &first.info.scene,
+                    &first.info.data_digest,
+                );
+            if !same || unseeded(c) != base {
+                return Err(PipelineError::Usage(format!(
+                    "checkpoint {}: a `{}` run of the {} split of {} whose config or training data differs from {}'s (a `{}` run of the {} split of {}) in more than the seed; expected the members of one seed ensemble",
+                    c.dir.display(),
+                    c.info.config.model.name(),
+                    c.info.scene,
+                    c.info.dataset,
+                    first.dir.display(),
+                    first.info.config.model.name(),
+                    first.info.scene,
+                    first.info.dataset
+                )));
+            }
+            if seeds.contains(&c.info.config.seed) {
+                return Err(PipelineError::Usage(format!(
+                    "checkpoint {}: seed {} again; expected members trained at different seeds (`bench train --seed`)",
+                    c.dir.display(),
+                    c.info.config.seed
+                )));
+            }
+            seeds.push(c.info.config.seed);
+        }
+        Ok(Predictor::Ensemble(members))
+    }
+
+    /// The first checkpoint (the only one of a learned predictor).
+    fn checkpoint(&self) -> Option<&Checkpoint> {
+        match self {
+            Predictor::Baseline(_) => None,
+            Predictor::Learned(c) => Some(c),
+            Predictor::Ensemble(m) => m.first(),
+        }
+    }
+
     pub fn model(&self) -> ModelName {
         match self {
             Predictor::Baseline(m) => *m,
-            Predictor::Learned(c) => c.info.config.model,
+            _ => self.checkpoint().map(|c| c.info.config.model).unwrap(),
+        }
+    }
+
+    /// The name of the rows it scores: the model's, with `_xK` for an ensemble of K.
+    pub fn label(&self) -> String {
+        match self {
+            Predictor::Ensemble(m) => format!("{}_x{}", self.model().name(), m.len()),
+            _ => self.model().name().to_string(),
         }
     }
 
     /// The training preset of a checkpoint.
     pub fn preset(&self) -> Option<Preset> {
-        match self {
-            Predictor::Baseline(_) => None,
-            Predictor::Learned(c) => Some(c.info.config.preset),
-        }
+        self.checkpoint().map(|c| c.info.config.preset)
     }
 
-    /// The SHA-256 of a checkpoint's weights (empty for a baseline).
+    /// The SHA-256 of a checkpoint's weights (empty for a baseline; an ensemble's members' joined
+    /// by `+`).
     pub fn weights_sha256(&self) -> String {
         match self {
             Predictor::Baseline(_) => String::new(),
             Predictor::Learned(c) => c.weights_sha256.clone(),
+            Predictor::Ensemble(m) => m
+                .iter()
+                .map(|c| c.weights_sha256.as_str())
+                .collect::<Vec<_>>()
+                .join("+"),
         }
     }
 
     /// The (dataset, scene) a checkpoint was trained for.
     pub fn trained_on(&self) -> Option<(&str, &str)> {
-        match self {
-            Predictor::Baseline(_) => None,
-            Predictor::Learned(c) => Some((&c.info.dataset, &c.info.scene)),
-        }
+        self.checkpoint()
+            .map(|c| (c.info.dataset.as_str(), c.info.scene.as_str()))
     }
 
     /// What identifies the predictions: the baseline's name, or the checkpoint's weights,
-    /// config and data digest.
+    /// config and data digest (an ensemble: its members' in order).
     pub fn digest(&self) -> String {
-        match self {
-            Predictor::Baseline(m) => m.name().to_string(),
-            Predictor::Learned(c) => format!(
+        let of = |c: &Checkpoint| {
+            format!(
                 "{} {} {} {}",
                 c.info.config.model.name(),
                 c.weights_sha256,
                 c.info.data_digest,
                 serde_json::to_string(&c.info.config).unwrap_or_default()
+            )
+        };
+        match self {
+            Predictor::Baseline(m) => m.name().to_string(),
+            Predictor::Learned(c) => of(c),
+            Predictor::Ensemble(m) => format!(
+                "ensemble of {}: {}",
+                m.len(),
+                m.iter().map(of).collect::<Vec<_>>().join(" + ")
             ),
         }
     }
@@ -178,29 +267,76 @@ impl Predictor {
                 SampledScores::default(),
             )),
             Predictor::Learned(c) => {
-                let device = backend::device();
-                let pc = PredictConfig {
-                    samples: settings.samples,
-                    sampling: settings.sampling,
-                    best_of: settings.best_of,
-                    seed: settings.seed,
-                    threads,
-                    ..PredictConfig::default()
-                };
-                let fc = &c.info.config.forecaster;
+                let pc = predict_config(settings, threads);
+                let p = predict_checkpoint(c, set, &pc)?;
                 let (recs, windows, protocol) = (&set.recordings, &set.windows, &set.protocol);
-                let p = predict(&c.model, fc, recs, windows, protocol, &pc, &device)?;
-                let nll = nll(&c.model, fc, recs, windows, protocol, &pc, &device)?;
-                Ok((
-                    p.windows,
-                    SampledScores {
-                        paper_ade_m: p.paper_ade_m,
-                        paper_fde_m: p.paper_fde_m,
-                        paper_samples: (p.samples > 0).then_some(p.samples),
-                        nll_nats: nll,
-                    },
-                ))
+                let fc = &c.info.config.forecaster;
+                let nll = nll(
+                    &c.model,
+                    fc,
+                    recs,
+                    windows,
+                    protocol,
+                    &pc,
+                    &backend::device(),
+                )?;
+                let scores = sampled_scores(&p, nll);
+                Ok((p.windows, scores))
+            }
+            Predictor::Ensemble(members) => {
+                // Each member keeps all its samples: the mixture takes sample k from member
+                // k mod K.
+                let pc = PredictConfig {
+                    best_of: settings.samples,
+                    ..predict_config(settings, threads)
+                };
+                let each = members
+                    .iter()
+                    .map(|c| predict_checkpoint(c, set, &pc))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let p = combine(&each, &set.windows, &set.protocol, settings.best_of)?;
+                let scores = sampled_scores(&p, None);
+                Ok((p.windows, scores))
             }
         }
+    }
+}
+
+fn predict_config(settings: &EvalSettings, threads: usize) -> PredictConfig {
+    PredictConfig {
+        samples: settings.samples,
+        sampling: settings.sampling,
+        best_of: settings.best_of,
+        seed: settings.seed,
+        threads,
+        ..PredictConfig::default()
+    }
+}
+
+/// One checkpoint's rollouts of every window of `set`.
+fn predict_checkpoint(
+    c: &Checkpoint,
+    set: &WindowSet,
+    pc: &PredictConfig,
+) -> Result<Predictions, PipelineError> {
+    let fc = &c.info.config.forecaster;
+    let (recs, windows, protocol) = (&set.recordings, &set.windows, &set.protocol);
+    Ok(predict(
+        &c.model,
+        fc,
+        recs,
+        windows,
+        protocol,
+        pc,
+        &backend::device(),
+    )?)
+}
+
+fn sampled_scores(p: &Predictions, nll_nats: Option<f64>) -> SampledScores {
+    SampledScores {
+        paper_ade_m: p.paper_ade_m,
+        paper_fde_m: p.paper_fde_m,
+        paper_samples: (p.samples > 0).then_some(p.samples),
+        nll_nats,
     }
 }

@@ -266,6 +266,7 @@ pub fn stress(
             preset: req.preset,
             runs: req.runs.clone(),
             fresh: req.fresh,
+            seed: None,
         })
         .collect();
     progress.line(format!(

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::cache::EvalCache;
-use super::job::{TrainData, TrainJob, summary_line};
+use super::job::{TrainData, TrainJob, TrainedRun, summary_line};
 use super::progress::Progress;
 use super::{EvalSettings, PipelineError, Predictor, evaluate};
 use crate::data::{Dataset, Part, WindowSet};
@@ -28,6 +28,25 @@ pub struct TableRequest {
     pub settings: EvalSettings,
     /// Jobs side by side.
     pub workers: usize,
+    /// Runs per learned model and scene: 1, or a seed ensemble of K (the preset's seed and the
+    /// K − 1 after it), scored as one row `<model>_xK`.
+    pub members: usize,
+}
+
+/// The seed of member `k` of a learned model's ensemble: `None` (the preset's, the canonical
+/// run) for the first, the preset's seed + k after it.
+pub fn member_seed(preset: Preset, model: ModelName, k: usize) -> Option<u64> {
+    let seed = TrainConfig::preset(preset, model).ok()?.seed;
+    (k > 0).then(|| seed + k as u64)
+}
+
+/// The name of a model's rows: `<model>_xK` for a learned model's ensemble of K.
+pub fn row_label(model: ModelName, members: usize) -> String {
+    if model.is_learned() && members > 1 {
+        format!("{}_x{members}", model.name())
+    } else {
+        model.name().to_string()
+    }
 }
 
 /// The paper's scene order where the dataset has those scenes, then the rest sorted.
@@ -50,21 +69,30 @@ fn run_job(
     set: &WindowSet,
     progress: &Progress,
 ) -> Result<(ScoreRow, JobTiming), PipelineError> {
-    let (predictor, run) = if model.is_learned() {
-        let job = TrainJob {
-            data: TrainData::Split(req.dataset.clone()),
-            scene: set.scene.clone(),
-            model,
-            preset: req.preset,
-            runs: req.runs.clone(),
-            fresh: false,
-        };
-        let run = job.ensure(progress)?;
-        progress.line(summary_line(&job, &run));
-        (Predictor::open(&run.dir)?, Some(run))
+    let mut runs = Vec::new();
+    let predictor = if model.is_learned() {
+        // An ensemble's members train one after another inside this job (jobs run side by
+        // side already).
+        for k in 0..req.members.max(1) {
+            let job = TrainJob {
+                data: TrainData::Split(req.dataset.clone()),
+                scene: set.scene.clone(),
+                model,
+                preset: req.preset,
+                runs: req.runs.clone(),
+                fresh: false,
+                seed: member_seed(req.preset, model, k),
+            };
+            let run = job.ensure(progress)?;
+            progress.line(summary_line(&job, &run));
+            runs.push(run);
+        }
+        let dirs: Vec<PathBuf> = runs.iter().map(|r| r.dir.clone()).collect();
+        Predictor::open_ensemble(&dirs)?
     } else {
-        (Predictor::baseline(model)?, None)
+        Predictor::baseline(model)?
     };
+    let label = predictor.label();
     // An evaluation already computed from the same weights, window set, metric config and
     // settings is read back (the cache `bench run` uses), so a table killed after hours, or
     // rerun with one more model, redoes only what is missing.
@@ -76,9 +104,8 @@ fn run_job(
         None => {
             // Side by side with other jobs, each job predicts on one thread.
             let threads = if req.workers > 1 { 1 } else { 0 };
-            let e = evaluate(&predictor, set, cfg, &req.settings, threads).map_err(|e| {
-                e.during(format!("evaluating {} on {}", model.name(), set.describe()))
-            })?;
+            let e = evaluate(&predictor, set, cfg, &req.settings, threads)
+                .map_err(|e| e.during(format!("evaluating {label} on {}", set.describe())))?;
             cache.put(&key, &digest, set, &e)?;
             (e, false)
         }
@@ -86,8 +113,7 @@ fn run_job(
     let mut row = e.row;
     row.preset = Some(req.preset.name().to_string());
     progress.line(format!(
-        "{} on {}: ADE/FDE {} (eval {:.1} s{})",
-        model.name(),
+        "{label} on {}: ADE/FDE {} (eval {:.1} s{})",
         set.describe(),
         crate::report::pair(row.ade_m, row.fde_m),
         e.eval_s,
@@ -97,12 +123,20 @@ fn run_job(
             ""
         }
     ));
+    // An ensemble's timing: its members' statuses joined by `+`, their training seconds summed,
+    // their rates averaged (over the members that trained).
+    let trained: Vec<&TrainedRun> = runs.iter().filter(|r| r.train_s.is_some()).collect();
+    let rates: Vec<f64> = trained.iter().filter_map(|r| r.windows_per_s).collect();
     let timing = JobTiming {
-        model: model.name().into(),
+        model: label,
         scene: set.scene.clone(),
-        run: run.as_ref().map(|r| r.status.name().to_string()),
-        train_s: run.as_ref().and_then(|r| r.train_s),
-        train_windows_per_s: run.as_ref().and_then(|r| r.windows_per_s),
+        run: (!runs.is_empty()).then(|| {
+            let names: Vec<&str> = runs.iter().map(|r| r.status.name()).collect();
+            names.join("+")
+        }),
+        train_s: (!trained.is_empty()).then(|| trained.iter().filter_map(|r| r.train_s).sum()),
+        train_windows_per_s: (!rates.is_empty())
+            .then(|| rates.iter().sum::<f64>() / rates.len() as f64),
         eval_s: e.eval_s,
         eval_cached,
     };
@@ -187,7 +221,11 @@ pub fn table(req: &TableRequest, progress: &Progress) -> Result<TableReport, Pip
         },
         preset: req.preset.name().to_string(),
         scenes: req.scenes.clone(),
-        models: req.models.iter().map(|m| m.name().to_string()).collect(),
+        models: req
+            .models
+            .iter()
+            .map(|&m| row_label(m, req.members))
+            .collect(),
         test_sets: req
             .scenes
             .iter()

@@ -50,6 +50,7 @@ pub(super) fn train_stage(
                     preset: req.preset,
                     runs: req.runs.clone(),
                     fresh: req.fresh,
+                    seed: None,
                 },
             )
         })
