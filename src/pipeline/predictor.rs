@@ -67,6 +67,30 @@ pub fn weights_digest(model: &Forecaster) -> (String, usize, usize) {
     (digest, h.non_finite, h.values)
 }
 
+impl Checkpoint {
+    /// Opens a run directory's best checkpoint (else its last), refusing non-finite weights.
+    pub fn open(dir: &Path) -> Result<Checkpoint, PipelineError> {
+        let device = backend::device();
+        let (info, model) = open_run(dir, &device).map_err(|e| {
+            PipelineError::from(e).during(format!("opening checkpoint {}", dir.display()))
+        })?;
+        let (weights_sha256, non_finite, values) = weights_digest(&model);
+        if non_finite > 0 {
+            // A model with NaN or infinite weights predicts NaN: refuse it rather than score it.
+            return Err(PipelineError::Usage(format!(
+                "checkpoint {}: {non_finite} of its {values} weights are not finite (NaN or infinite); expected a checkpoint of a run that trained without diverging",
+                dir.display()
+            )));
+        }
+        Ok(Checkpoint {
+            dir: dir.to_path_buf(),
+            info,
+            model,
+            weights_sha256,
+        })
+    }
+}
+
 /// A baseline, a checkpoint, or a seed ensemble of checkpoints ([`crate::model::ensemble`]).
 #[derive(Debug, Clone)]
 pub enum Predictor {
@@ -88,24 +112,7 @@ impl Predictor {
 
     /// Opens a run directory: its `run.json` says which model it is.
     pub fn open(dir: &Path) -> Result<Predictor, PipelineError> {
-        let device = backend::device();
-        let (info, model) = open_run(dir, &device).map_err(|e| {
-            PipelineError::from(e).during(format!("opening checkpoint {}", dir.display()))
-        })?;
-        let (weights_sha256, non_finite, values) = weights_digest(&model);
-        if non_finite > 0 {
-            // A model with NaN or infinite weights predicts NaN: refuse it rather than score it.
-            return Err(PipelineError::Usage(format!(
-                "checkpoint {}: {non_finite} of its {values} weights are not finite (NaN or infinite); expected a checkpoint of a run that trained without diverging",
-                dir.display()
-            )));
-        }
-        Ok(Predictor::Learned(Box::new(Checkpoint {
-            dir: dir.to_path_buf(),
-            info,
-            model,
-            weights_sha256,
-        })))
+        Ok(Predictor::Learned(Box::new(Checkpoint::open(dir)?)))
     }
 
     /// Opens the run directories of a seed ensemble (one directory: that checkpoint alone).
@@ -115,13 +122,10 @@ impl Predictor {
         if let [dir] = dirs {
             return Predictor::open(dir);
         }
-        let mut members = Vec::with_capacity(dirs.len());
-        for dir in dirs {
-            match Predictor::open(dir)? {
-                Predictor::Learned(c) => members.push(*c),
-                _ => unreachable!("Predictor::open gives a checkpoint"),
-            }
-        }
+        let members = dirs
+            .iter()
+            .map(|d| Checkpoint::open(d))
+            .collect::<Result<Vec<_>, _>>()?;
         let Some(first) = members.first() else {
             return Err(PipelineError::Usage(
                 "an ensemble needs at least one checkpoint".into(),
