@@ -76,7 +76,10 @@ fn an_ensemble_predicts_the_mean_of_its_members_and_refuses_mismatched_runs() {
     let other = trained(ModelName::Hh, 3, dir.path());
     let mixed = Predictor::open_ensemble(&[a, other]).unwrap_err();
     assert!(
-        mixed.to_string().contains("differs") && mixed.to_string().contains("`hh`"),
+        mixed.to_string().contains("differs")
+            && mixed
+                .to_string()
+                .contains(r#"config.model: "hh" against "hh_cv""#),
         "{mixed}"
     );
 }

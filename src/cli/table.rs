@@ -96,8 +96,6 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         .out
         .clone()
         .unwrap_or_else(|| default_out(&ds, &a, &scenes));
-    // Before hours of work: the output must be writable and not somebody else's directory.
-    check_output(&out, "table.json")?;
     if !(1..=20).contains(&a.members) {
         return Err(super::UsageError(format!(
             "--members: found {}, expected 1 to 20 runs per learned model and scene",
@@ -106,6 +104,19 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         .into());
     }
     let settings = EvalSettings::for_preset(a.preset, a.sample_seed).with_sampling(a.sampling);
+    let most = crate::pipeline::predictor::max_members(&settings);
+    if a.members > most {
+        return Err(super::UsageError(format!(
+            "--members: found {}, but preset {} scores best-of-{} of {} samples per agent; expected at most {most} members, so that each gives one of them",
+            a.members,
+            a.preset.name(),
+            settings.best_of,
+            settings.samples
+        ))
+        .into());
+    }
+    // Before hours of work: the output must be writable and not somebody else's directory.
+    check_output(&out, "table.json")?;
     let req = TableRequest {
         dataset: ds.clone(),
         scenes: scenes.clone(),

@@ -9,7 +9,7 @@ use clap::Args;
 
 use crate::data::{Dataset, Part};
 use crate::model::ModelName;
-use crate::pipeline::job::run_dir;
+use crate::pipeline::job::{member_dir, run_dir};
 use crate::train::{Preset, TrainConfig, TrainOptions, train};
 
 #[derive(Debug, Args)]
@@ -91,6 +91,8 @@ pub struct TrainArgs {
     pub weight_average: Option<f64>,
     /// Override the preset's seed (42) of the weight initialisation, the shuffling and the
     /// rotations: another draw of the same model and config (the members of a seed ensemble).
+    /// Without --out such a run goes to `<model>_<preset>_seed<S>` beside the canonical run
+    /// directory, where `bench table --members` finds it.
     #[arg(long)]
     pub seed: Option<u64>,
     /// Override the preset's hidden size of the edge LSTMs (temporal, spatial, obstacle;
@@ -132,7 +134,7 @@ fn checked(
 }
 
 /// `cfg` with the command line's overrides of its preset, or the usage error of the first bad
-/// one.
+/// one: the schedule, the optimiser and the seed here, the rest in [`apply_model_overrides`].
 fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     if let Some(e) = a.epochs {
         cfg.epochs = at_least_one("--epochs", e, "1 epoch")?;
@@ -180,6 +182,15 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     if let Some(k) = a.shards {
         cfg.shards = at_least_one("--shards", k, "1 shard")?;
     }
+    if let Some(seed) = a.seed {
+        cfg.seed = seed;
+        cfg.forecaster.seed = seed;
+    }
+    apply_model_overrides(a, cfg)
+}
+
+/// The overrides of the forecaster's sizes and inputs, the loss terms and the weight average.
+fn apply_model_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
     if let Some(n) = a.normalise_inputs {
         cfg.forecaster.normalise_inputs = n;
     }
@@ -212,27 +223,34 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
         let d = checked("--weight-average", d, decay, what)?;
         cfg.weight_average = (d > 0.0).then_some(d);
     }
-    if let Some(seed) = a.seed {
-        cfg.seed = seed;
-        cfg.forecaster.seed = seed;
-    }
     Ok(())
+}
+
+/// Where a run goes without `--out`: the canonical directory of its model, scene and preset,
+/// or, trained at another seed than the preset's, `<canonical>_seed<S>` beside it, where `bench
+/// table --members` keeps (and finds) the members of a seed ensemble.
+fn default_out(dataset: &str, a: &TrainArgs, preset_seed: u64) -> PathBuf {
+    let canonical = run_dir(Path::new("runs"), dataset, &a.scene, a.model, a.preset);
+    seeded_dir(canonical, a.seed, preset_seed)
+}
+
+fn seeded_dir(canonical: PathBuf, seed: Option<u64>, preset_seed: u64) -> PathBuf {
+    match seed {
+        Some(seed) if seed != preset_seed => member_dir(&canonical, seed),
+        _ => canonical,
+    }
 }
 
 pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
     let ds = Dataset::open(&a.dataset)?;
     ds.scene(&a.scene)?;
     let mut cfg = TrainConfig::preset(a.preset, a.model)?;
+    let preset_seed = cfg.seed;
     apply_overrides(&a, &mut cfg)?;
-    let out = a.out.clone().unwrap_or_else(|| {
-        run_dir(
-            Path::new("runs"),
-            &ds.card.name,
-            &a.scene,
-            a.model,
-            a.preset,
-        )
-    });
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&ds.card.name, &a, preset_seed));
     let train_recs = ds.load(&a.scene, Part::Train)?;
     let val_recs = ds.load(&a.scene, Part::Val)?;
     let opts = TrainOptions {
@@ -268,4 +286,21 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
         out.display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn another_seed_trains_beside_the_canonical_run() {
+        let canonical = PathBuf::from("runs/eth_ucy/hotel/hho_cv_default");
+        let at = |seed| seeded_dir(canonical.clone(), seed, 42);
+        assert_eq!(at(None), canonical);
+        assert_eq!(at(Some(42)), canonical);
+        assert_eq!(
+            at(Some(43)),
+            PathBuf::from("runs/eth_ucy/hotel/hho_cv_default_seed43")
+        );
+    }
 }

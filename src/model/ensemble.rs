@@ -8,7 +8,10 @@
 //!   sampling every member draws its `z_k` from the same seeded stream, so taking a different
 //!   `k` from each member keeps the mixture's samples independent). The paper protocol is the
 //!   mean over the `samples` mixture samples, best-of-K the first `best_of` of them, as for one
-//!   model.
+//!   model. Where K does not divide those counts the first members give one sample more (K = 3:
+//!   10 each of 30, best-of-20 from 7, 7 and 6), so the members' order matters to the sampled
+//!   figures, not to the mean; an evaluation refuses more members than `best_of`
+//!   (`pipeline::predictor::max_members`).
 //! - No NLL: the mixture's density is not the mean of the members' densities' logs, and the
 //!   teacher-forced NLL of one member says nothing about the others.
 //!

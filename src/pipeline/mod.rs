@@ -18,6 +18,7 @@ pub mod draws;
 pub mod estimate;
 pub mod evaluate;
 pub mod job;
+pub mod members;
 pub mod predictor;
 pub mod progress;
 pub mod run;

@@ -126,48 +126,7 @@ impl Predictor {
             .iter()
             .map(|d| Checkpoint::open(d))
             .collect::<Result<Vec<_>, _>>()?;
-        let Some(first) = members.first() else {
-            return Err(PipelineError::Usage(
-                "an ensemble needs at least one checkpoint".into(),
-            ));
-        };
-        let unseeded = |c: &Checkpoint| {
-            let mut cfg = c.info.config.clone();
-            cfg.seed = 0;
-            cfg.forecaster.seed = 0;
-            serde_json::to_string(&cfg).unwrap_or_default()
-        };
-        let base = unseeded(first);
-        let mut seeds = vec![first.info.config.seed];
-        for c in &members[1..] {
-            let same = (&c.info.dataset, &c.info.scene, &c.info.data_digest)
-                == (
-                    &first.info.dataset,
-                    &first.info.scene,
-                    &first.info.data_digest,
-                );
-            if !same || unseeded(c) != base {
-                return Err(PipelineError::Usage(format!(
-                    "checkpoint {}: a `{}` run of the {} split of {} whose config or training data differs from {}'s (a `{}` run of the {} split of {}) in more than the seed; expected the members of one seed ensemble",
-                    c.dir.display(),
-                    c.info.config.model.name(),
-                    c.info.scene,
-                    c.info.dataset,
-                    first.dir.display(),
-                    first.info.config.model.name(),
-                    first.info.scene,
-                    first.info.dataset
-                )));
-            }
-            if seeds.contains(&c.info.config.seed) {
-                return Err(PipelineError::Usage(format!(
-                    "checkpoint {}: seed {} again; expected members trained at different seeds (`bench train --seed`)",
-                    c.dir.display(),
-                    c.info.config.seed
-                )));
-            }
-            seeds.push(c.info.config.seed);
-        }
+        super::members::check_members(&members)?;
         Ok(Predictor::Ensemble(members))
     }
 
@@ -289,7 +248,16 @@ impl Predictor {
             }
             Predictor::Ensemble(members) => {
                 // Each member keeps all its samples: the mixture takes sample k from member
-                // k mod K.
+                // k mod K, so every member must be drawn from at least once.
+                let most = max_members(settings);
+                if members.len() > most {
+                    return Err(PipelineError::Usage(format!(
+                        "an ensemble of {} checkpoints, but the evaluation draws {} samples per agent and scores best-of-{}: members past the {most}th would give none of them; expected at most {most} members",
+                        members.len(),
+                        settings.samples,
+                        settings.best_of
+                    )));
+                }
                 let pc = PredictConfig {
                     best_of: settings.samples,
                     ..predict_config(settings, threads)
@@ -303,6 +271,15 @@ impl Predictor {
                 Ok((p.windows, scores))
             }
         }
+    }
+}
+
+/// The most members a seed ensemble may have under `settings`: each must give at least one of
+/// the best-of-K samples (any number when nothing is sampled).
+pub fn max_members(settings: &EvalSettings) -> usize {
+    match settings.samples.min(settings.best_of) {
+        0 => usize::MAX,
+        n => n,
     }
 }
 
