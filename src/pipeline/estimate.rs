@@ -90,13 +90,23 @@ pub fn train_s(cfg: &TrainConfig, crowd: &TrainCrowd) -> f64 {
 /// table of the same day's usual speed (samples drawn around the mean): univ's evaluations
 /// took 95–167 s, estimated 170 s; zara2's 921 windows are estimated at 28 s.
 pub fn eval_s(set: &WindowSet, settings: &EvalSettings, learned: bool) -> f64 {
-    if !learned {
+    members_eval_s(set, settings, usize::from(learned))
+}
+
+/// [`eval_s`] of a predictor of `members` checkpoints (0: a baseline, 1: one run, K: a seed
+/// ensemble). An ensemble computes no NLL, and each member rolls out its mean and, drawn step
+/// by step, all its samples: around the mean K rollouts against one run's 2 (univ on
+/// 2026-12-22, K = 3: 111.7 and 119.2 s against 77.2 and 86.2 s for one run, 1.4–1.5×).
+pub fn members_eval_s(set: &WindowSet, settings: &EvalSettings, members: usize) -> f64 {
+    if members == 0 {
         return 0.05 + set.agents() as f64 * 2e-5;
     }
     let pairs: usize = set.windows.iter().map(|w| w.agents.len().pow(2)).sum();
-    let rollouts = match settings.sampling {
-        Sampling::Sequential => settings.samples + 2,
-        Sampling::AroundMean => 2,
+    let rollouts = match (settings.sampling, members) {
+        (Sampling::Sequential, 1) => settings.samples + 2,
+        (Sampling::Sequential, k) => k * (settings.samples + 1),
+        (Sampling::AroundMean, 1) => 2,
+        (Sampling::AroundMean, k) => k,
     } as f64;
     SLOW_DAY * (1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3)
 }
@@ -174,7 +184,12 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
             });
             if !cached {
                 to_eval += 1;
-                total += eval_s(&set, &req.settings, m.is_learned());
+                let members = if m.is_learned() {
+                    req.members.max(1)
+                } else {
+                    0
+                };
+                total += members_eval_s(&set, &req.settings, members);
             }
         }
     }

@@ -14,8 +14,11 @@ use crate::train::TrainConfig;
 pub struct JobTiming {
     pub model: String,
     pub scene: String,
-    /// How the run came to be (`trained`, `resumed`, `reused`; `null` for a baseline).
+    /// How the run came to be (`trained`, `resumed`, `reused`; `null` for a baseline); for a
+    /// seed ensemble each member's, joined by `+` in seed order (`reused+trained+trained`).
     pub run: Option<String>,
+    /// Seconds of training this command spent (`null` for a reused run; an ensemble's: the sum
+    /// over the members it trained or resumed).
     pub train_s: Option<f64>,
     pub train_windows_per_s: Option<f64>,
     /// Seconds of the evaluation when it was computed (read back with it when cached).
