@@ -317,26 +317,28 @@ fn train_eval_and_the_six_model_table_at_quick() {
     );
 
     let out = dir.path().join("table");
-    let table = |out: &Path| {
-        let o = bench(
-            &root(),
-            &[
-                "table",
-                "--dataset",
-                "eth_ucy",
-                "--scenes",
-                "hotel",
-                "--preset",
-                "quick",
-                "--runs",
-                &runs.display().to_string(),
-                "--out",
-                &out.display().to_string(),
-            ],
-        );
+    // `bench table` on the hotel split at quick, over `runs`, with `extra` arguments.
+    let table_with = |out: &Path, extra: &[&str]| {
+        let (runs, out) = (runs.display().to_string(), out.display().to_string());
+        let mut args = vec![
+            "table",
+            "--dataset",
+            "eth_ucy",
+            "--scenes",
+            "hotel",
+            "--preset",
+            "quick",
+            "--runs",
+            &runs,
+            "--out",
+            &out,
+        ];
+        args.extend_from_slice(extra);
+        let o = bench(&root(), &args);
         assert!(o.status.success(), "{}", stderr(&o));
         stderr(&o)
     };
+    let table = |out: &Path| table_with(out, &[]);
     let first = table(&out);
     // hho was trained above and is reused; the other three learned models are trained here.
     let trained = |log: &str, m: &str| {
@@ -386,28 +388,7 @@ fn train_eval_and_the_six_model_table_at_quick() {
     // A seed ensemble of two: the seed-42 run above is its first member, the second is trained
     // at seed 43 beside it, and the pair is one row.
     let x2 = dir.path().join("table_x2");
-    let o = bench(
-        &root(),
-        &[
-            "table",
-            "--dataset",
-            "eth_ucy",
-            "--scenes",
-            "hotel",
-            "--models",
-            "hho,cvm",
-            "--preset",
-            "quick",
-            "--members",
-            "2",
-            "--runs",
-            &runs.display().to_string(),
-            "--out",
-            &x2.display().to_string(),
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
-    let log = stderr(&o);
+    let log = table_with(&x2, &["--models", "hho,cvm", "--members", "2"]);
     assert!(log.contains("hho on eth_ucy/hotel: reused ("), "{log}");
     assert!(
         log.contains("hho on eth_ucy/hotel (seed 43): trained ("),

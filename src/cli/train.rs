@@ -183,8 +183,7 @@ fn apply_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result<()> {
         cfg.shards = at_least_one("--shards", k, "1 shard")?;
     }
     if let Some(seed) = a.seed {
-        cfg.seed = seed;
-        cfg.forecaster.seed = seed;
+        cfg.set_seed(seed);
     }
     apply_model_overrides(a, cfg)
 }

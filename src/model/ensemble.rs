@@ -21,8 +21,8 @@
 
 use super::ModelError;
 use super::predict::Predictions;
+use super::sampled::{PaperSums, keep_best_of};
 use crate::data::{Protocol, Window, WindowPrediction};
-use crate::eval::metrics::{ade, fde};
 use crate::geometry::Point;
 
 /// The ensemble of `members`' predictions of the same windows. Each member must keep all its
@@ -51,7 +51,7 @@ pub fn combine(
         )));
     }
     let samples = first.samples;
-    let (mut sum_ade, mut sum_fde, mut agents) = (0.0, 0.0, 0usize);
+    let mut paper = PaperSums::default();
     let mut out = Vec::with_capacity(first.windows.len());
     for (wi, window) in windows.iter().enumerate().take(first.windows.len()) {
         let mean = average_paths(members.iter().map(|m| &m.windows[wi].mean[..]).collect());
@@ -75,31 +75,18 @@ pub fn combine(
             )));
         }
         if let Some(mix) = &mixture {
-            for (a, agent) in window.agents.iter().enumerate().take(mix.len()) {
-                let fut = agent.future(protocol);
-                let n = mix[a].len() as f64;
-                sum_ade += mix[a].iter().map(|s| ade(s, fut)).sum::<f64>() / n;
-                sum_fde += mix[a].iter().map(|s| fde(s, fut)).sum::<f64>() / n;
-                agents += 1;
-            }
+            paper.add(window, mix, protocol);
         }
         out.push(WindowPrediction {
             mean,
-            samples: mixture.map(|m| {
-                m.into_iter()
-                    .map(|mut v| {
-                        v.truncate(best_of);
-                        v
-                    })
-                    .collect()
-            }),
+            samples: mixture.map(|m| keep_best_of(m, best_of)),
         });
     }
-    let mean_of = |s: f64| (agents > 0).then(|| s / agents as f64);
+    let (paper_ade_m, paper_fde_m) = paper.means();
     Ok(Predictions {
         windows: out,
-        paper_ade_m: mean_of(sum_ade),
-        paper_fde_m: mean_of(sum_fde),
+        paper_ade_m,
+        paper_fde_m,
         samples,
     })
 }

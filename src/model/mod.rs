@@ -15,6 +15,7 @@ pub mod interaction;
 pub mod lstm;
 pub mod param_ids;
 pub mod predict;
+pub mod sampled;
 pub mod sampling;
 
 pub use forecaster::{Aggregator, Forecaster, ForecasterConfig, Head};

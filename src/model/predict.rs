@@ -32,9 +32,9 @@ use super::batch::{
     Batch, Dims, GraphWindow, StepTensors, batch_data, plan_batches, step_features,
 };
 use super::forecaster::{Forecaster, ForecasterConfig, GraphState, gaussian_nll};
+use super::sampled::{PaperSums, keep_best_of};
 use crate::data::WindowPrediction;
 use crate::data::{Protocol, Recording, Window};
-use crate::eval::metrics::{ade, fde};
 use crate::geometry::Point;
 
 pub use super::sampling::{Sampling, around_mean};
@@ -367,7 +367,7 @@ pub fn predict(
         },
     )?;
     let mut out: Vec<Option<WindowPrediction>> = vec![None; gws.len()];
-    let (mut sum_ade, mut sum_fde, mut agents) = (0.0, 0.0, 0usize);
+    let mut paper = PaperSums::default();
     for (idx, r) in batches.iter().zip(rollouts) {
         let Some((mean, sampled)) = r else {
             continue;
@@ -384,33 +384,20 @@ pub fn predict(
                     .collect::<Vec<_>>()
             });
             if let Some(samples) = &samples {
-                for (a, agent) in windows[wi].agents.iter().enumerate() {
-                    let fut = agent.future(protocol);
-                    let k = samples[a].len() as f64;
-                    sum_ade += samples[a].iter().map(|s| ade(s, fut)).sum::<f64>() / k;
-                    sum_fde += samples[a].iter().map(|s| fde(s, fut)).sum::<f64>() / k;
-                    agents += 1;
-                }
+                paper.add(&windows[wi], samples, protocol);
             }
             out[wi] = Some(WindowPrediction {
                 mean: mean[g].clone(),
-                samples: samples.map(|s| {
-                    s.into_iter()
-                        .map(|mut v| {
-                            v.truncate(pc.best_of);
-                            v
-                        })
-                        .collect()
-                }),
+                samples: samples.map(|s| keep_best_of(s, pc.best_of)),
             });
         }
     }
     let windows: Vec<WindowPrediction> = out.into_iter().flatten().collect();
-    let mean_of = |s: f64| (agents > 0).then(|| s / agents as f64);
+    let (paper_ade_m, paper_fde_m) = paper.means();
     Ok(Predictions {
         windows,
-        paper_ade_m: mean_of(sum_ade),
-        paper_fde_m: mean_of(sum_fde),
+        paper_ade_m,
+        paper_fde_m,
         samples: pc.samples,
     })
 }

@@ -4,9 +4,9 @@
 
 use super::cache::EvalCache;
 use super::evaluate::EvalSettings;
-use super::job::{finished_run, locate, member_dir, run_dir};
+use super::job::{finished_run, locate};
 use super::predictor::Predictor;
-use super::table::{TableRequest, member_seed};
+use super::table::{TableRequest, member_job};
 use super::{During, PipelineError};
 use crate::data::{Part, WindowSet};
 use crate::eval::MetricConfig;
@@ -154,20 +154,13 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
         for &m in &req.models {
             let predictor = match &digest {
                 Some((digest, train)) if m.is_learned() => {
-                    let train_cfg = TrainConfig::preset(req.preset, m)?;
-                    let canonical =
-                        run_dir(&req.runs, &req.dataset.card.name, scene, m, req.preset);
-                    // Every member of an ensemble is a run of its own (see `table::member_seed`).
+                    // Every member of an ensemble is a run of its own, where the table's job
+                    // looks for it (`TrainJob::plan`, without loading the data again).
                     let mut dirs = Vec::new();
                     for k in 0..req.members.max(1) {
-                        let mut cfg = train_cfg.clone();
-                        let mut dir = canonical.clone();
-                        if let Some(seed) = member_seed(req.preset, m, k) {
-                            cfg.seed = seed;
-                            cfg.forecaster.seed = seed;
-                            dir = member_dir(&canonical, seed);
-                        }
-                        let dir = locate(&dir, &cfg, digest);
+                        let job = member_job(req, scene, m, k);
+                        let cfg = job.config()?;
+                        let dir = locate(&job.home(), &cfg, digest);
                         if finished_run(&dir).is_none() {
                             to_train += 1;
                             let crowd = crowd.get_or_insert_with(|| TrainCrowd::of(train));

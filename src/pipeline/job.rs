@@ -101,13 +101,9 @@ pub fn run_dir(
 }
 
 /// The directory of the seed-`seed` member of the ensemble whose canonical run is `canonical`:
-/// `<model>_<preset>_seed<S>` beside it.
+/// `<model>_<preset>_seed<S>` beside it (the `_seed<S>` naming of a crowd's draws).
 pub fn member_dir(canonical: &Path, seed: u64) -> PathBuf {
-    let name = canonical
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    canonical.with_file_name(format!("{name}_seed{seed}"))
+    super::draws::draw_dir(canonical, seed)
 }
 
 /// Whether `dir` holds a run of exactly this config and data.
@@ -192,10 +188,25 @@ impl TrainJob {
     pub fn config(&self) -> Result<TrainConfig, PipelineError> {
         let mut cfg = TrainConfig::preset(self.preset, self.model)?;
         if let Some(seed) = self.seed {
-            cfg.seed = seed;
-            cfg.forecaster.seed = seed;
+            cfg.set_seed(seed);
         }
         Ok(cfg)
+    }
+
+    /// The run's directory before [`locate`] looks for a matching config in it: the canonical
+    /// one, or an ensemble member's beside it.
+    pub fn home(&self) -> PathBuf {
+        let canonical = run_dir(
+            &self.runs,
+            self.dataset_name(),
+            &self.scene,
+            self.model,
+            self.preset,
+        );
+        match self.member_seed() {
+            Some(seed) => member_dir(&canonical, seed),
+            None => canonical,
+        }
     }
 
     /// The seed of an ensemble member other than the preset's own, which names its directory.
@@ -210,17 +221,7 @@ impl TrainJob {
         let cfg = self.config()?;
         let (train_recs, val_recs) = self.recordings()?;
         let digest = data_digest(&train_recs, &val_recs);
-        let mut canonical = run_dir(
-            &self.runs,
-            self.dataset_name(),
-            &self.scene,
-            self.model,
-            self.preset,
-        );
-        if let Some(seed) = self.member_seed() {
-            canonical = member_dir(&canonical, seed);
-        }
-        let dir = locate(&canonical, &cfg, &digest);
+        let dir = locate(&self.home(), &cfg, &digest);
         let finished = if self.fresh {
             None
         } else {

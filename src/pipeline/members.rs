@@ -51,8 +51,7 @@ pub fn check_members(members: &[Checkpoint]) -> Result<(), PipelineError> {
 /// What must be equal between members: the run record without its seeds.
 fn unseeded(c: &Checkpoint) -> Value {
     let mut cfg = c.info.config.clone();
-    cfg.seed = 0;
-    cfg.forecaster.seed = 0;
+    cfg.set_seed(0);
     serde_json::json!({
         "dataset": c.info.dataset,
         "scene": c.info.scene,

@@ -40,6 +40,20 @@ pub fn member_seed(preset: Preset, model: ModelName, k: usize) -> Option<u64> {
     (k > 0).then(|| seed + k as u64)
 }
 
+/// The training job of member `k` of a learned model's ensemble on `scene` (k = 0: the run of a
+/// table without members).
+pub fn member_job(req: &TableRequest, scene: &str, model: ModelName, k: usize) -> TrainJob {
+    TrainJob {
+        data: TrainData::Split(req.dataset.clone()),
+        scene: scene.to_string(),
+        model,
+        preset: req.preset,
+        runs: req.runs.clone(),
+        fresh: false,
+        seed: member_seed(req.preset, model, k),
+    }
+}
+
 /// The name of a model's rows: `<model>_xK` for a learned model's ensemble of K.
 pub fn row_label(model: ModelName, members: usize) -> String {
     if model.is_learned() && members > 1 {
@@ -74,15 +88,7 @@ fn run_job(
         // An ensemble's members train one after another inside this job (jobs run side by
         // side already).
         for k in 0..req.members.max(1) {
-            let job = TrainJob {
-                data: TrainData::Split(req.dataset.clone()),
-                scene: set.scene.clone(),
-                model,
-                preset: req.preset,
-                runs: req.runs.clone(),
-                fresh: false,
-                seed: member_seed(req.preset, model, k),
-            };
+            let job = member_job(req, &set.scene, model, k);
             let run = job.ensure(progress)?;
             progress.line(summary_line(&job, &run));
             runs.push(run);

@@ -147,6 +147,14 @@ fn is_one_shard(k: &usize) -> bool {
 }
 
 impl TrainConfig {
+    /// Trains at `seed`: the weight initialisation and parameter ids (`forecaster.seed`) and the
+    /// shuffling, rotations and feeding draws (`seed`) together, as `bench train --seed` and the
+    /// members of a seed ensemble do.
+    pub fn set_seed(&mut self, seed: u64) {
+        self.seed = seed;
+        self.forecaster.seed = seed;
+    }
+
     /// The share of training windows fed the model's own prediction in `epoch` (0-based):
     /// `feed_predicted`, or with `feed_anneal_epochs` K its share `epoch / K` up to K.
     pub fn feed_probability(&self, epoch: usize) -> f64 {
