@@ -399,9 +399,48 @@ fn train_eval_and_the_six_model_table_at_quick() {
     let md = std::fs::read_to_string(x2.join("table.md")).unwrap();
     assert!(md.contains("| hho_x2 (quick) | "), "{md}");
     let member_s = member.display().to_string();
+    // Both name the members: table.md's runs section, table.json's timing (seeds, directories
+    // and weights' SHA-256; a baseline's job lists none).
+    assert!(
+        md.contains(&format!(
+            "| hho_x2 | hotel | 42, 43 | `{}`, `{member_s}` |",
+            runs.join("eth_ucy/hotel/hho_quick").display()
+        )),
+        "{md}"
+    );
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(x2.join("table.json")).unwrap()).unwrap();
+    let job = |m: &str| {
+        doc["timing"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["model"] == m)
+            .unwrap()
+            .clone()
+    };
+    let refs = job("hho_x2")["checkpoints"].as_array().unwrap().clone();
+    let seeds: Vec<u64> = refs.iter().map(|c| c["seed"].as_u64().unwrap()).collect();
+    assert_eq!(seeds, vec![42, 43]);
+    assert_eq!(refs[1]["dir"], member_s.as_str());
+    assert!(
+        refs.iter()
+            .all(|c| c["weights_sha256"].as_str().unwrap().len() == 64)
+    );
+    assert!(job("cvm").get("checkpoints").is_none());
+    let json = dir.path().join("x2_eval.json");
+    let json_s = json.display().to_string();
     let o = bench(
         &root(),
-        &["eval", "--checkpoint", &run_s, "--checkpoint", &member_s],
+        &[
+            "eval",
+            "--checkpoint",
+            &run_s,
+            "--checkpoint",
+            &member_s,
+            "--json",
+            &json_s,
+        ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
@@ -409,6 +448,10 @@ fn train_eval_and_the_six_model_table_at_quick() {
         "{}",
         stdout(&o)
     );
+    // The same members, and the same weights, as the table's.
+    let eval: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(eval["checkpoints"], serde_json::Value::Array(refs));
     // The same run twice is not an ensemble.
     let o = bench(
         &root(),

@@ -201,11 +201,8 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
             "dataset": {"name": ds.card.name, "path": ds.root.display().to_string()},
             "split": a.split.name(),
             "test_sets": sets.iter().map(WindowSet::describe).collect::<Vec<_>>(),
-            "checkpoint": match &a.checkpoint[..] {
-                [] => serde_json::Value::Null,
-                [one] => json!(one.display().to_string()),
-                all => json!(all.iter().map(|p| p.display().to_string()).collect::<Vec<_>>()),
-            },
+            // One list whether one run is scored, an ensemble or none (a baseline: empty).
+            "checkpoints": predictor.checkpoint_refs(),
             "rows": rows,
         });
         let text = serde_json::to_string_pretty(&doc)? + "\n";

@@ -91,6 +91,18 @@ impl Checkpoint {
     }
 }
 
+/// Which run a score came from, as `table.json` and `bench eval --json` record it: enough to
+/// find the run again and to tell whether its weights are the ones scored.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CheckpointRef {
+    /// The run directory, as given (`bench train --out`, or the table's run directory).
+    pub dir: String,
+    /// The training seed (`config.seed` of its `run.json`).
+    pub seed: u64,
+    /// SHA-256 of the scored weights' values ([`Checkpoint::weights_sha256`]).
+    pub weights_sha256: String,
+}
+
 /// A baseline, a checkpoint, or a seed ensemble of checkpoints ([`crate::model::ensemble`]).
 #[derive(Debug, Clone)]
 pub enum Predictor {
@@ -128,6 +140,23 @@ impl Predictor {
             .collect::<Result<Vec<_>, _>>()?;
         super::members::check_members(&members)?;
         Ok(Predictor::Ensemble(members))
+    }
+
+    /// The runs it scores, in member order (empty for a baseline).
+    pub fn checkpoint_refs(&self) -> Vec<CheckpointRef> {
+        let members: &[Checkpoint] = match self {
+            Predictor::Baseline(_) => &[],
+            Predictor::Learned(c) => std::slice::from_ref(c.as_ref()),
+            Predictor::Ensemble(m) => m,
+        };
+        members
+            .iter()
+            .map(|c| CheckpointRef {
+                dir: c.dir.display().to_string(),
+                seed: c.info.config.seed,
+                weights_sha256: c.weights_sha256.clone(),
+            })
+            .collect()
     }
 
     /// The first checkpoint (the only one of a learned predictor).

@@ -145,6 +145,7 @@ fn run_job(
             .then(|| rates.iter().sum::<f64>() / rates.len() as f64),
         eval_s: e.eval_s,
         eval_cached,
+        checkpoints: predictor.checkpoint_refs(),
     };
     Ok((row, timing))
 }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use super::{fmt_opt, pair};
 use crate::eval::{CRITICAL_RULE, ScoreRow};
 use crate::model::predict::Sampling;
+use crate::pipeline::predictor::CheckpointRef;
 use crate::train::TrainConfig;
 
 /// Time spent on one (model, scene) job.
@@ -26,6 +27,10 @@ pub struct JobTiming {
     /// The evaluation was read from the cache, not computed by this command.
     #[serde(default)]
     pub eval_cached: bool,
+    /// The runs scored, in member order, each with its seed and weights' SHA-256 (empty for a
+    /// baseline; absent in tables written before 2026-12-22's member list).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub checkpoints: Vec<CheckpointRef>,
 }
 
 /// The dataset a table scores.
@@ -63,6 +68,38 @@ pub const PAPER_TABLE_1: &str = "| Method | ETH | HOTEL | ZARA1 | ZARA2 | UNIV |
 | Social-STGCNN best-of-20 (its paper; average only quoted here) | | | | | | 0.44/0.75 |\n";
 
 impl TableReport {
+    /// The section naming each learned row's runs and seeds (empty when no row has any, as in a
+    /// table of baselines or one written before the member list).
+    fn runs_markdown(&self) -> String {
+        let learned: Vec<&JobTiming> = self
+            .timing
+            .iter()
+            .filter(|t| !t.checkpoints.is_empty())
+            .collect();
+        if learned.is_empty() {
+            return String::new();
+        }
+        let mut out = String::from(
+            "\n## Runs scored\n\nThe learned rows' runs in member order (their weights' SHA-256 in table.json, `timing[].checkpoints`):\n\n| Method | scene | seeds | runs |\n|---|---|---|---|\n",
+        );
+        for t in learned {
+            let seeds: Vec<String> = t.checkpoints.iter().map(|c| c.seed.to_string()).collect();
+            let dirs: Vec<String> = t
+                .checkpoints
+                .iter()
+                .map(|c| format!("`{}`", c.dir))
+                .collect();
+            out += &format!(
+                "| {} | {} | {} | {} |\n",
+                t.model,
+                t.scene,
+                seeds.join(", "),
+                dirs.join(", ")
+            );
+        }
+        out
+    }
+
     /// The Markdown document: one table per protocol (rows = models, columns = scenes and the
     /// average), the collisions and the obstacle-critical subset per scene, the paper's table.
     pub fn markdown(&self) -> String {
@@ -152,6 +189,7 @@ impl TableReport {
                 }
             }
         }
+        out += &self.runs_markdown();
         out += "\n## The paper's Table 1 (30 sampled rollouts), for comparison\n\n";
         out += PAPER_TABLE_1;
         out
