@@ -1,6 +1,7 @@
 //! The integration tests, one module per pipeline stage (ripgrep's layout).
 
 mod anticipation;
+mod augment;
 mod bursts;
 mod calibrate;
 mod checkpoint;

@@ -224,21 +224,31 @@ pub fn run(a: EvalArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// ` and the train parts of a, b` for a run trained with `--augment a --augment b`.
+fn augmented(augment: &[String]) -> String {
+    if augment.is_empty() {
+        String::new()
+    } else {
+        format!(" and the train parts of {}", augment.join(", "))
+    }
+}
+
 /// The line above the table: what is scored, by what, under which settings.
 fn header(p: &Predictor, ds: &Dataset, part: Part, settings: &EvalSettings) -> String {
     let who = match p {
         Predictor::Baseline(m) => format!("{} (baseline)", m.name()),
         Predictor::Learned(c) => format!(
-            "{} (checkpoint {}, trained on the {} split of {}, preset {}; {})",
+            "{} (checkpoint {}, trained on the {} split of {}{}, preset {}; {})",
             c.info.config.model.name(),
             c.dir.display(),
             c.info.scene,
             c.info.dataset,
+            augmented(&c.info.augment),
             c.info.config.preset.name(),
             settings.describe()
         ),
         Predictor::Ensemble(m) => format!(
-            "{} (seed ensemble of {} checkpoints: {}; trained on the {} split of {}, preset {}; {})",
+            "{} (seed ensemble of {} checkpoints: {}; trained on the {} split of {}{}, preset {}; {})",
             p.label(),
             m.len(),
             m.iter()
@@ -247,6 +257,7 @@ fn header(p: &Predictor, ds: &Dataset, part: Part, settings: &EvalSettings) -> S
                 .join(", "),
             m[0].info.scene,
             m[0].info.dataset,
+            augmented(&m[0].info.augment),
             m[0].info.config.preset.name(),
             settings.describe()
         ),

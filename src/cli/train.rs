@@ -106,6 +106,13 @@ pub struct TrainArgs {
     /// attention (`default` 16, `paper` 64).
     #[arg(long)]
     pub embed: Option<usize>,
+    /// Add every scene's train part of this dataset (a synthetic one written by `bench
+    /// simulate`, e.g. of `scenarios/augment/street_doors.json`) to the training recordings;
+    /// validation stays the split's own val part. Repeatable. Refused when it is the dataset
+    /// trained on, or a crowd fitted to the scene held out (its card's `real`). Without --out
+    /// the run goes to `<model>_<preset>_with_<name>` beside the canonical run directory.
+    #[arg(long, value_name = "DATASET")]
+    pub augment: Vec<String>,
 }
 
 /// `value` if it is at least 1, else the usage error naming `flag` and `what` was expected.
@@ -228,9 +235,56 @@ fn apply_model_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result
 /// Where a run goes without `--out`: the canonical directory of its model, scene and preset,
 /// or, trained at another seed than the preset's, `<canonical>_seed<S>` beside it, where `bench
 /// table --members` keeps (and finds) the members of a seed ensemble.
-fn default_out(dataset: &str, a: &TrainArgs, preset_seed: u64) -> PathBuf {
+fn default_out(dataset: &str, a: &TrainArgs, preset_seed: u64, augment: &[String]) -> PathBuf {
     let canonical = run_dir(Path::new("runs"), dataset, &a.scene, a.model, a.preset);
-    seeded_dir(canonical, a.seed, preset_seed)
+    seeded_dir(augmented_dir(canonical, augment), a.seed, preset_seed)
+}
+
+/// `<canonical>_with_<a>+<b>` for a run whose training recordings include datasets `a` and `b`,
+/// so it never takes the place of (or is taken for) the run on the split alone.
+fn augmented_dir(canonical: PathBuf, augment: &[String]) -> PathBuf {
+    if augment.is_empty() {
+        return canonical;
+    }
+    let name = canonical
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    canonical.with_file_name(format!("{name}_with_{}", augment.join("+")))
+}
+
+/// The train parts of the `--augment` datasets, with their names: every scene's train part of
+/// each. Refused (a usage error) when one is the dataset trained on, or a crowd fitted to the
+/// scene whose test part the run is held out for, since either would put that scene's data, or
+/// a copy of its statistics, into the training recordings.
+fn augment_recordings(
+    a: &TrainArgs,
+    trained: &Dataset,
+) -> anyhow::Result<(Vec<String>, Vec<crate::data::Recording>)> {
+    let (mut names, mut recs) = (Vec::new(), Vec::new());
+    for spec in &a.augment {
+        let ds = Dataset::open(spec)?;
+        if ds.card.name == trained.card.name {
+            return Err(super::UsageError(format!(
+                "--augment {spec}: found the dataset trained on ({}); expected another dataset, e.g. a synthetic one from `bench simulate`",
+                ds.card.name
+            ))
+            .into());
+        }
+        for scene in ds.scenes() {
+            let card = ds.scene(&scene)?;
+            if card.extra.get("real").and_then(|r| r.as_str()) == Some(a.scene.as_str()) {
+                return Err(super::UsageError(format!(
+                    "--augment {spec}: scene `{scene}` is a crowd fitted to the real `{}` (its card's `real`), the scene this run is held out for; expected a dataset not made from `{}`",
+                    a.scene, a.scene
+                ))
+                .into());
+            }
+            recs.extend(ds.load(&scene, Part::Train)?);
+        }
+        names.push(ds.card.name.clone());
+    }
+    Ok((names, recs))
 }
 
 fn seeded_dir(canonical: PathBuf, seed: Option<u64>, preset_seed: u64) -> PathBuf {
@@ -246,11 +300,13 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
     let mut cfg = TrainConfig::preset(a.preset, a.model)?;
     let preset_seed = cfg.seed;
     apply_overrides(&a, &mut cfg)?;
+    let (augment, extra) = augment_recordings(&a, &ds)?;
     let out = a
         .out
         .clone()
-        .unwrap_or_else(|| default_out(&ds.card.name, &a, preset_seed));
-    let train_recs = ds.load(&a.scene, Part::Train)?;
+        .unwrap_or_else(|| default_out(&ds.card.name, &a, preset_seed, &augment));
+    let mut train_recs = ds.load(&a.scene, Part::Train)?;
+    train_recs.extend(extra);
     let val_recs = ds.load(&a.scene, Part::Val)?;
     let opts = TrainOptions {
         resume: a.resume,
@@ -260,6 +316,7 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
         dataset: ds.card.name.clone(),
         scene: a.scene.clone(),
         threads: 0,
+        augment,
     };
     let t0 = Instant::now();
     let outcome = train(&cfg, &train_recs, &val_recs, &out, &opts)
@@ -300,6 +357,21 @@ mod tests {
         assert_eq!(
             at(Some(43)),
             PathBuf::from("runs/eth_ucy/hotel/hho_cv_default_seed43")
+        );
+    }
+
+    #[test]
+    fn an_augmented_run_goes_beside_the_canonical_run() {
+        let canonical = PathBuf::from("runs/eth_ucy/eth/hho_cv_default");
+        assert_eq!(augmented_dir(canonical.clone(), &[]), canonical);
+        let with = augmented_dir(canonical, &["street_doors".into()]);
+        assert_eq!(
+            with,
+            PathBuf::from("runs/eth_ucy/eth/hho_cv_default_with_street_doors")
+        );
+        assert_eq!(
+            seeded_dir(with, Some(43), 42),
+            PathBuf::from("runs/eth_ucy/eth/hho_cv_default_with_street_doors_seed43")
         );
     }
 }

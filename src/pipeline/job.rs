@@ -278,6 +278,7 @@ impl TrainJob {
             scene: self.scene.clone(),
             // Pipelines run their jobs side by side already.
             threads: 1,
+            augment: Vec::new(),
         };
         let t0 = Instant::now();
         let outcome = train(&cfg, &train_recs, &val_recs, &dir, &opts).during(what)?;

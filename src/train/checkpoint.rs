@@ -52,6 +52,10 @@ pub struct RunInfo {
     /// recorded).
     #[serde(default)]
     pub training_revision: u64,
+    /// The datasets whose train parts were added to the split's (`bench train --augment`; absent
+    /// for a run on its split alone). The data digest covers their recordings too.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub augment: Vec<String>,
 }
 
 /// One epoch of the loss curve.

@@ -48,6 +48,9 @@ pub struct TrainOptions {
     /// Dataset and scene, recorded in `run.json`.
     pub dataset: String,
     pub scene: String,
+    /// The datasets whose train parts were added to the training recordings (`bench train
+    /// --augment`), recorded in `run.json`; empty for a run on its split alone.
+    pub augment: Vec<String>,
     /// Threads for the shards of a batch (`TrainConfig::shards`): 0 for the machine's available
     /// parallelism, 1 when runs already go side by side. The weights do not depend on it.
     pub threads: usize,

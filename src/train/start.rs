@@ -48,6 +48,7 @@ pub(super) fn run_info(
         scene: opts.scene.clone(),
         input_scale,
         training_revision: super::REVISION,
+        augment: opts.augment.clone(),
     })
 }
 
