@@ -136,3 +136,25 @@ fn calibrate_never_replaces_a_file_it_did_not_write() {
         String::from_utf8_lossy(&r.stderr)
     );
 }
+
+#[test]
+fn every_route_seen_is_a_flow_at_one_track() {
+    // zara1's whole recording (its split's test part, as `bench calibrate` reads it): at the
+    // default 3 tracks per flow its 1–2-track routes are left out, at 1 only the walker who
+    // begins and ends in one region is.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let ds =
+        crowdbench::data::Dataset::open(root.join("datasets/eth_ucy").to_str().unwrap()).unwrap();
+    let recs = ds.load("zara1", crowdbench::data::Part::Test).unwrap();
+    let (three, one) = (
+        crowdbench::calibrate::measure(&recs, crowdbench::calibrate::MIN_FLOW_TRACKS),
+        crowdbench::calibrate::measure(&recs, 1),
+    );
+    assert_eq!(three.walkers, 148);
+    assert_eq!((three.walkers_left_out, one.walkers_left_out), (16, 1));
+    assert!(one.flows.len() > three.flows.len());
+    // Every walker of a kept route is in a flow: 132 at 3 tracks, 147 at 1.
+    let tracks =
+        |m: &crowdbench::calibrate::Measured| -> usize { m.flows.iter().map(|f| f.tracks).sum() };
+    assert_eq!((tracks(&three), tracks(&one)), (132, 147));
+}

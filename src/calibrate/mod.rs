@@ -6,7 +6,8 @@
 //! - the **view**: the box of every annotated position; the scenario's bounds;
 //! - **flows**: walkers' first and last positions clustered into entry/exit regions (people
 //!   appear and vanish where the camera's view and the scene let them); one flow per
-//!   (entry, exit) pair with at least [`MIN_FLOW_TRACKS`] tracks, its Poisson rate from its
+//!   (entry, exit) pair with at least [`MIN_FLOW_TRACKS`] tracks (`bench calibrate
+//!   --min-flow-tracks`), its Poisson rate from its
 //!   arrivals over the recording's length (a walking group is one arrival). Until 2026-12-18
 //!   a flow also needed 2 % of the walkers: on univ that left 255 of the 842 walkers (26 pairs
 //!   of 6–16 tracks) unsimulated, their time in view given to the large flows' rates, and with
@@ -65,7 +66,12 @@ use avoidance::AvoidanceTrial;
 use regions::{cluster, exit_rect, nearest, rect_of};
 use tracks::{Track, companion_groups, tracks_of};
 
-/// A flow needs at least this many tracks.
+/// A flow needs at least this many tracks, unless the request says otherwise
+/// ([`CalibrateRequest::min_flow_tracks`]). Every shipped scene but calibrated/zara1 is fitted
+/// at 3: a rate from one or two arrivals is a noisy one. On a short recording the pairs of one
+/// or two tracks can be a tenth of the walkers (zara1, 6 minutes: 16 of 148, most of them the
+/// short trips between neighbouring edges), and leaving them out takes those trips out of the
+/// crowd (README, "Calibrated scenes").
 pub const MIN_FLOW_TRACKS: usize = 3;
 /// Margin of the bounds around the annotated positions, m.
 pub const VIEW_MARGIN_M: f64 = 0.5;
@@ -182,7 +188,7 @@ fn view_of(tracks: &[Track]) -> [f64; 4] {
 }
 
 /// Reads the crowd of `recordings` (see the module doc).
-pub fn measure(recordings: &[Recording]) -> Measured {
+pub fn measure(recordings: &[Recording], min_flow_tracks: usize) -> Measured {
     let tracks = tracks_of(recordings);
     let view = view_of(&tracks);
     let recorded_s: f64 = recordings
@@ -232,7 +238,7 @@ pub fn measure(recordings: &[Recording]) -> Measured {
     let time_of = |w: usize| tracks[walkers[w]].duration_s();
     let mut kept_time = 0.0;
     for ((o, _), members) in &pairs {
-        if members.len() < MIN_FLOW_TRACKS {
+        if members.len() < min_flow_tracks.max(1) {
             continue;
         }
         kept += members.len();

@@ -32,6 +32,8 @@ pub struct CalibrateRequest<'a> {
     pub bursts: bool,
     /// The scenario file's path (named in messages; nothing is written there by this).
     pub path: &'a std::path::Path,
+    /// Tracks an (entry, exit) pair needs to be a flow ([`super::MIN_FLOW_TRACKS`] by default).
+    pub min_flow_tracks: usize,
 }
 
 /// The measured scene a calibration builds its scenarios from.
@@ -220,7 +222,7 @@ pub fn calibrate(
     obstacles: Vec<ObstacleSpec>,
     req: &CalibrateRequest<'_>,
 ) -> Result<Calibration, CalibrateError> {
-    let measured = measure(recordings);
+    let measured = measure(recordings, req.min_flow_tracks);
     if measured.flows.is_empty() {
         return Err(CalibrateError::NoWalkers(req.source.clone()));
     }

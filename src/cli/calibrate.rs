@@ -57,6 +57,11 @@ pub struct CalibrateArgs {
     /// Also write the measurements, the fit and the statistics as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Tracks an (entry, exit) pair needs to become a flow (at least 1). Pairs with fewer are
+    /// not simulated; their walkers' time in view goes to the kept flows' rates. 1 simulates
+    /// every route seen, at a rate from as few as one arrival (calibrated/zara1's file).
+    #[arg(long, default_value_t = crate::calibrate::MIN_FLOW_TRACKS)]
+    pub min_flow_tracks: usize,
 }
 
 fn refuse_foreign(out: &std::path::Path) -> anyhow::Result<()> {
@@ -236,6 +241,9 @@ fn command_of(a: &CalibrateArgs) -> String {
     if a.bursts {
         c += " --bursts";
     }
+    if a.min_flow_tracks != crate::calibrate::MIN_FLOW_TRACKS {
+        c += &format!(" --min-flow-tracks {}", a.min_flow_tracks);
+    }
     c
 }
 
@@ -282,6 +290,12 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
         ))
         .into());
     }
+    if a.min_flow_tracks == 0 {
+        return Err(UsageError(
+            "--min-flow-tracks 0: expected at least 1 track per flow".to_string(),
+        )
+        .into());
+    }
     let name = a.name.clone().unwrap_or(format!("{stem}_calibrated"));
     let files: Vec<&str> = input.recordings.iter().map(|r| r.name.as_str()).collect();
     let command = command_of(&a);
@@ -295,6 +309,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
         duration_s: a.duration_s,
         bursts: a.bursts,
         path: &out,
+        min_flow_tracks: a.min_flow_tracks,
     };
     let mut c = calibrate(&input.recordings, obstacles.obstacles, &req)?;
     outln!("{}", summary(&c));
