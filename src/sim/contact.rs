@@ -6,7 +6,9 @@
 //! a position projection in the manner of position-based dynamics (Müller et al. 2007): every
 //! overlapping pair is moved apart along its line of centres, half the overlap each, in a few
 //! Gauss–Seidel sweeps; a move that would bring a body nearer than its radius to an obstacle is
-//! not made (the obstacle wins). Velocities are left to the next step's forces.
+//! not made (the obstacle wins). Velocities are left to the next step's forces. Before the
+//! pairs, a body that sank into an obstacle by more than the simulator's tolerance is moved out
+//! of it ([`push_out_of_obstacles`]).
 //!
 //! Pairs are separated to the sum of their radii plus [`SKIN_M`], not to touching: projected
 //! to exactly touching, the N = 1000 plaza's bodies were left overlapping by fractions of a
@@ -148,6 +150,46 @@ fn push_apart(
     true
 }
 
+/// Moves every disc that overlaps an obstacle by more than `tol` out of it, to its radius plus
+/// [`SKIN_M`] from the boundary along the boundary's normal; returns how many moved.
+/// `boundary(p)` is the nearest obstacle boundary point to `p` and the signed distance to it
+/// (negative inside a solid obstacle; [`crate::geometry::Obstacle::boundary_point`]), `None`
+/// when no obstacle is near. A move that `free` refuses (into another obstacle, out of the
+/// bounds) is not made, nor one from a centre on the boundary itself (no normal).
+///
+/// Why: rapier's contact with an obstacle is soft too. Crowded against a wall beside a door, a
+/// walker can sink into it by more than the simulator's 1 cm tolerance, which fails the whole
+/// run ("the contact physics failed"; it ended a calibration of the benchmark's eth after its
+/// first simulation). Only discs deeper than the tolerance are moved, so a run that passed
+/// before, which never had one at a step's start, gives the same bytes.
+pub fn push_out_of_obstacles(
+    pos: &mut [V2],
+    radius: &[f64],
+    tol: f64,
+    boundary: &dyn Fn(V2) -> Option<(V2, f64)>,
+    free: &dyn Fn(usize, V2) -> bool,
+) -> usize {
+    let mut moved = 0;
+    for i in 0..pos.len() {
+        let Some((b, sd)) = boundary(pos[i]) else {
+            continue;
+        };
+        if sd >= radius[i] - tol || sd.abs() < 1e-9 {
+            continue;
+        }
+        // The outward normal: from the boundary towards the centre outside, away from it inside.
+        let d = [pos[i][0] - b[0], pos[i][1] - b[1]];
+        let n = [d[0] / sd, d[1] / sd];
+        let out = radius[i] + SKIN_M;
+        let target = [b[0] + n[0] * out, b[1] + n[1] * out];
+        if free(i, target) {
+            pos[i] = target;
+            moved += 1;
+        }
+    }
+    moved
+}
+
 /// The deepest overlap over all pairs (0 when none).
 pub fn deepest_overlap(pos: &[V2], radius: &[f64], cell: f64) -> f64 {
     let grid = Buckets::new(pos, cell);
@@ -202,6 +244,47 @@ mod tests {
         separate(&mut p, &r, 30, &|_, _| true);
         let left = deepest_overlap(&p, &r, 0.4);
         assert!(left < 0.01, "{left}");
+    }
+
+    /// The wall y = 0 (a line), as `boundary` answers for it.
+    fn wall(p: V2) -> Option<(V2, f64)> {
+        Some(([p[0], 0.0], p[1].abs()))
+    }
+
+    #[test]
+    fn a_disc_sunk_into_a_wall_is_moved_out_to_the_skin_and_a_shallow_one_is_not() {
+        // 2 cm into the wall from above, 0.5 cm, and 2 cm from below (a line has two sides).
+        let mut p = vec![[0.0, 0.18], [1.0, 0.195], [2.0, -0.18]];
+        let r = [0.2; 3];
+        let moved = push_out_of_obstacles(&mut p, &r, 0.01, &wall, &|_, _| true);
+        assert_eq!(moved, 2);
+        assert!((p[0][1] - (0.2 + SKIN_M)).abs() < 1e-12, "{p:?}");
+        assert_eq!(p[1], [1.0, 0.195]);
+        assert!((p[2][1] + 0.2 + SKIN_M).abs() < 1e-12, "{p:?}");
+        assert_eq!((p[0][0], p[2][0]), (0.0, 2.0));
+    }
+
+    #[test]
+    fn a_disc_inside_a_solid_obstacle_is_moved_out_through_the_nearest_side() {
+        // The half-plane y < 0 as a solid obstacle: inside, the signed distance is negative.
+        let solid = |p: V2| Some(([p[0], 0.0], p[1]));
+        let mut p = vec![[0.0, -0.05]];
+        assert_eq!(
+            push_out_of_obstacles(&mut p, &[0.2], 0.01, &solid, &|_, _| true),
+            1
+        );
+        assert!((p[0][1] - (0.2 + SKIN_M)).abs() < 1e-12, "{p:?}");
+        // Refused by `free`, or with no obstacle near, nothing moves.
+        let mut q = vec![[0.0, 0.1]];
+        assert_eq!(
+            push_out_of_obstacles(&mut q, &[0.2], 0.01, &wall, &|_, _| false),
+            0
+        );
+        assert_eq!(
+            push_out_of_obstacles(&mut q, &[0.2], 0.01, &|_| None, &|_, _| true),
+            0
+        );
+        assert_eq!(q[0], [0.0, 0.1]);
     }
 
     #[test]

@@ -96,6 +96,21 @@ impl Simulation<'_> {
                     .iter()
                     .all(|&k| env.obstacles[k as usize].distance(p) >= r)
         };
+        let boundary = |p: V2| {
+            env.near(p)
+                .iter()
+                .map(|&k| env.obstacles[k as usize].boundary_point(p))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+        };
+        crate::sim::contact::push_out_of_obstacles(
+            &mut pos,
+            &radius,
+            crate::sim::steer::PENETRATION_TOL_M,
+            &boundary,
+            &free,
+        );
+        // Out of the obstacles first, so that the pairs' separation, which makes no move into
+        // an obstacle, also parts a body moved out against a neighbour.
         crate::sim::contact::separate(&mut pos, &radius, crate::sim::contact::SWEEPS, &free);
         for (a, p) in self.agents.iter().zip(&pos) {
             if let Some(b) = self.world.bodies.get_mut(a.body) {
