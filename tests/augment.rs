@@ -103,3 +103,84 @@ fn a_crowd_fitted_to_the_held_out_scene_is_refused() {
             .exists()
     );
 }
+
+/// A dataset card in `dir` named `name` with `scenes` scenes of one recording each, recorded
+/// every `dt_s`, whose train parts hold `train` (the same text in each).
+fn card(dir: &Path, name: &str, scenes: &[&str], dt_s: f64, train: &str) {
+    let mut scene_cards = Vec::new();
+    for s in scenes {
+        std::fs::create_dir_all(dir.join(format!("splits/{s}/train"))).unwrap();
+        std::fs::write(dir.join(format!("splits/{s}/train/rec_{s}.txt")), train).unwrap();
+        scene_cards.push(format!(r#""{s}": {{"camera": "c", "test": ["rec_{s}"]}}"#));
+    }
+    std::fs::create_dir_all(dir.join("obstacles")).unwrap();
+    std::fs::write(dir.join("obstacles/c.json"), r#"{"obstacles": []}"#).unwrap();
+    let recordings: Vec<String> = scenes
+        .iter()
+        .map(|s| format!(r#""rec_{s}": {{"camera": "c"}}"#))
+        .collect();
+    std::fs::write(
+        dir.join("dataset.json"),
+        format!(
+            r#"{{"name": "{name}",
+            "format": {{"columns": "frame_id ped_id x y", "separator": "tab", "frame_step": 10, "dt_s": {dt_s}, "units": "metres"}},
+            "scenes": {{{}}}, "cameras": {{"c": {{"obstacles": "obstacles/c.json"}}}},
+            "recordings": {{{}}}}}"#,
+            scene_cards.join(", "),
+            recordings.join(", ")
+        ),
+    )
+    .unwrap();
+}
+
+#[test]
+fn what_would_leak_the_held_out_scene_or_mix_time_scales_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let walk: String = (0..30)
+        .map(|t| format!("{}\t1\t{}\t0.0\n", t * 10, t as f64 * 0.5))
+        .collect();
+    let make = |sub: &str, name: &str, scenes: &[&str], dt: f64, train: &str| {
+        let d = dir.path().join(sub);
+        card(&d, name, scenes, dt, train);
+        d.display().to_string()
+    };
+    let two_scenes = make("two", "two_scenes", &["a", "b"], 0.4, &walk);
+    let fast = make("fast", "fast", &["a"], 0.2, &walk);
+    // A renamed copy of one of the hotel split's own train recordings.
+    let real = std::fs::read_to_string(
+        root().join("datasets/eth_ucy/splits/hotel/train/biwi_eth_train.txt"),
+    )
+    .unwrap();
+    let copy = make("copy", "renamed_copy", &["a"], 0.4, &real);
+    let fine = make("fine", "fine", &["a"], 0.4, &walk);
+    let eth_ucy = root().join("datasets/eth_ucy").display().to_string();
+    let refused = |extra: &[&str], expect: &str| {
+        let mut args = vec![
+            "train", "--scene", "hotel", "--model", "hho", "--preset", "quick",
+        ];
+        args.extend_from_slice(extra);
+        let o = bench(&root(), &args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("--augment ") && e.contains(expect),
+            "{extra:?}: {e}"
+        );
+    };
+    // The dataset trained on, given by its path.
+    refused(
+        &["--augment", &eth_ucy],
+        "found the dataset trained on (eth_ucy)",
+    );
+    refused(
+        &["--augment", &fine, "--augment", &fine],
+        "`fine` is given twice",
+    );
+    refused(
+        &["--augment", &two_scenes],
+        "has 2 scenes (a, b); expected a dataset of one scene",
+    );
+    refused(&["--augment", &fast], "recorded every 0.2 s");
+    refused(&["--augment", &copy], "has the same bytes");
+    refused(&["--augment", "no_such_dataset"], "no_such_dataset");
+}

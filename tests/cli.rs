@@ -403,7 +403,7 @@ fn train_eval_and_the_six_model_table_at_quick() {
     // and weights' SHA-256; a baseline's job lists none).
     assert!(
         md.contains(&format!(
-            "| hho_x2 | hotel | 42, 43 | `{}`, `{member_s}` |",
+            "| hho_x2 (quick) | hotel | 42, 43 | `{}`, `{member_s}` |",
             runs.join("eth_ucy/hotel/hho_quick").display()
         )),
         "{md}"

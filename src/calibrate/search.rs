@@ -32,7 +32,8 @@ pub struct CalibrateRequest<'a> {
     pub bursts: bool,
     /// The scenario file's path (named in messages; nothing is written there by this).
     pub path: &'a std::path::Path,
-    /// Tracks an (entry, exit) pair needs to be a flow ([`super::MIN_FLOW_TRACKS`] by default).
+    /// Tracks an (entry, exit) pair needs to be a flow ([`super::MIN_FLOW_TRACKS`] by default;
+    /// 0 counts as 1, which `bench calibrate` refuses).
     pub min_flow_tracks: usize,
 }
 

@@ -258,7 +258,25 @@ fn schema_ref(out: &std::path::Path) -> Option<String> {
     Some(format!("{up}scenario.schema.json"))
 }
 
+/// The numeric arguments' checks, before anything is read.
+fn check_args(a: &CalibrateArgs) -> Result<(), UsageError> {
+    if a.min_flow_tracks == 0 {
+        return Err(UsageError(
+            "--min-flow-tracks: found 0, expected at least 1 track per flow".to_string(),
+        ));
+    }
+    if let Some(d) = a.duration_s
+        && !(60.0..=3600.0).contains(&d)
+    {
+        return Err(UsageError(format!(
+            "--duration-s {d}: expected 60 to 3600 simulated seconds"
+        )));
+    }
+    Ok(())
+}
+
 pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
+    check_args(&a)?;
     let ds =
         Dataset::open(&a.dataset).with_context(|| format!("loading --dataset {}", a.dataset))?;
     let input = load_stats_input(&ds, Some(&a.scene), StatsPart::Test)?;
@@ -282,20 +300,6 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("scenarios/calibrated/{stem}.json")));
     refuse_foreign(&out)?;
-    if let Some(d) = a.duration_s
-        && !(60.0..=3600.0).contains(&d)
-    {
-        return Err(UsageError(format!(
-            "--duration-s {d}: expected 60 to 3600 simulated seconds"
-        ))
-        .into());
-    }
-    if a.min_flow_tracks == 0 {
-        return Err(UsageError(
-            "--min-flow-tracks 0: expected at least 1 track per flow".to_string(),
-        )
-        .into());
-    }
     let name = a.name.clone().unwrap_or(format!("{stem}_calibrated"));
     let files: Vec<&str> = input.recordings.iter().map(|r| r.name.as_str()).collect();
     let command = command_of(&a);
@@ -326,6 +330,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
             "crowdbench_version": crate::VERSION,
             "dataset": a.dataset,
             "scene": a.scene,
+            "min_flow_tracks": a.min_flow_tracks,
             "scenario": out,
             "measured": c.measured,
             "fit": c.fit,

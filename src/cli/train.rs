@@ -27,7 +27,8 @@ pub struct TrainArgs {
     /// Training preset.
     #[arg(long, value_enum, default_value = "default")]
     pub preset: Preset,
-    /// Run directory (default: runs/<dataset>/<scene>/<model>_<preset>).
+    /// Run directory (default: runs/<dataset>/<scene>/<model>_<preset>, with `_with_<name>` for
+    /// --augment and `_seed<S>` for another --seed).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Continue the run in the output directory (ends with the same weights as an
@@ -109,7 +110,8 @@ pub struct TrainArgs {
     /// Add every scene's train part of this dataset (a synthetic one written by `bench
     /// simulate`, e.g. of `scenarios/augment/street_doors.json`) to the training recordings;
     /// validation stays the split's own val part. Repeatable. Refused when it is the dataset
-    /// trained on, or a crowd fitted to the scene held out (its card's `real`). Without --out
+    /// trained on, has more than one scene, was fitted to the scene held out (its card's
+    /// `real`), copies one of the split's recordings, or has another sample step. Without --out
     /// the run goes to `<model>_<preset>_with_<name>` beside the canonical run directory.
     #[arg(long, value_name = "DATASET")]
     pub augment: Vec<String>,
@@ -253,40 +255,6 @@ fn augmented_dir(canonical: PathBuf, augment: &[String]) -> PathBuf {
     canonical.with_file_name(format!("{name}_with_{}", augment.join("+")))
 }
 
-/// The train parts of the `--augment` datasets, with their names: every scene's train part of
-/// each. Refused (a usage error) when one is the dataset trained on, or a crowd fitted to the
-/// scene whose test part the run is held out for, since either would put that scene's data, or
-/// a copy of its statistics, into the training recordings.
-fn augment_recordings(
-    a: &TrainArgs,
-    trained: &Dataset,
-) -> anyhow::Result<(Vec<String>, Vec<crate::data::Recording>)> {
-    let (mut names, mut recs) = (Vec::new(), Vec::new());
-    for spec in &a.augment {
-        let ds = Dataset::open(spec)?;
-        if ds.card.name == trained.card.name {
-            return Err(super::UsageError(format!(
-                "--augment {spec}: found the dataset trained on ({}); expected another dataset, e.g. a synthetic one from `bench simulate`",
-                ds.card.name
-            ))
-            .into());
-        }
-        for scene in ds.scenes() {
-            let card = ds.scene(&scene)?;
-            if card.extra.get("real").and_then(|r| r.as_str()) == Some(a.scene.as_str()) {
-                return Err(super::UsageError(format!(
-                    "--augment {spec}: scene `{scene}` is a crowd fitted to the real `{}` (its card's `real`), the scene this run is held out for; expected a dataset not made from `{}`",
-                    a.scene, a.scene
-                ))
-                .into());
-            }
-            recs.extend(ds.load(&scene, Part::Train)?);
-        }
-        names.push(ds.card.name.clone());
-    }
-    Ok((names, recs))
-}
-
 fn seeded_dir(canonical: PathBuf, seed: Option<u64>, preset_seed: u64) -> PathBuf {
     match seed {
         Some(seed) if seed != preset_seed => member_dir(&canonical, seed),
@@ -300,7 +268,10 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
     let mut cfg = TrainConfig::preset(a.preset, a.model)?;
     let preset_seed = cfg.seed;
     apply_overrides(&a, &mut cfg)?;
-    let (augment, extra) = augment_recordings(&a, &ds)?;
+    let crate::pipeline::augment::Augmentation {
+        names: augment,
+        train: extra,
+    } = crate::pipeline::augment::augmentation(&ds, &a.scene, &a.augment)?;
     let out = a
         .out
         .clone()

@@ -56,6 +56,7 @@ fn unseeded(c: &Checkpoint) -> Value {
         "dataset": c.info.dataset,
         "scene": c.info.scene,
         "data_digest": c.info.data_digest,
+        "augment": c.info.augment,
         "training_revision": c.info.training_revision,
         "config": serde_json::to_value(&cfg).unwrap_or(Value::Null),
     })

@@ -95,12 +95,15 @@ impl Checkpoint {
 /// find the run again and to tell whether its weights are the ones scored.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CheckpointRef {
-    /// The run directory, as given (`bench train --out`, or the table's run directory).
+    /// The run directory, as given (`bench eval --checkpoint`, or the table's run directory).
     pub dir: String,
     /// The training seed (`config.seed` of its `run.json`).
     pub seed: u64,
     /// SHA-256 of the scored weights' values ([`Checkpoint::weights_sha256`]).
     pub weights_sha256: String,
+    /// The datasets added to its training data (`bench train --augment`; absent when none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub augment: Vec<String>,
 }
 
 /// A baseline, a checkpoint, or a seed ensemble of checkpoints ([`crate::model::ensemble`]).
@@ -155,6 +158,7 @@ impl Predictor {
                 dir: c.dir.display().to_string(),
                 seed: c.info.config.seed,
                 weights_sha256: c.weights_sha256.clone(),
+                augment: c.info.augment.clone(),
             })
             .collect()
     }

@@ -150,6 +150,12 @@ pub fn summary_lines(
             s.penetration_tol_m
         ),
     ];
+    if s.obstacle_push_outs > 0 {
+        lines.push(format!(
+            "  note: {} bodies sunk into an obstacle by more than {} m were moved out of it (the overlap bound)",
+            s.obstacle_push_outs, s.penetration_tol_m
+        ));
+    }
     if !s.unreachable_flows.is_empty() {
         lines.push(format!(
             "  warning: no walkable route from origin to destination for flows {}",

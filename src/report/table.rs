@@ -84,14 +84,20 @@ impl TableReport {
         );
         for t in learned {
             let seeds: Vec<String> = t.checkpoints.iter().map(|c| c.seed.to_string()).collect();
+            // A `|` in a path would end the cell.
             let dirs: Vec<String> = t
                 .checkpoints
                 .iter()
-                .map(|c| format!("`{}`", c.dir))
+                .map(|c| format!("`{}`", c.dir.replace('|', "\\|")))
                 .collect();
+            let label = if self.preset == "quick" {
+                format!("{} (quick)", t.model)
+            } else {
+                t.model.clone()
+            };
             out += &format!(
                 "| {} | {} | {} | {} |\n",
-                t.model,
+                label,
                 t.scene,
                 seeds.join(", "),
                 dirs.join(", ")

@@ -150,18 +150,23 @@ fn push_apart(
     true
 }
 
-/// Moves every disc that overlaps an obstacle by more than `tol` out of it, to its radius plus
-/// [`SKIN_M`] from the boundary along the boundary's normal; returns how many moved.
-/// `boundary(p)` is the nearest obstacle boundary point to `p` and the signed distance to it
-/// (negative inside a solid obstacle; [`crate::geometry::Obstacle::boundary_point`]), `None`
-/// when no obstacle is near. A move that `free` refuses (into another obstacle, out of the
-/// bounds) is not made, nor one from a centre on the boundary itself (no normal).
+/// Moves every disc that has sunk into an obstacle by more than `tol`, and by at most half its
+/// radius, out of it: to its radius plus [`SKIN_M`] from the boundary, along the boundary's
+/// normal; returns how many moved. `boundary(p)` is the boundary point of the obstacle `p` is
+/// deepest in (the smallest signed distance; negative inside a solid obstacle,
+/// [`crate::geometry::Obstacle::boundary_point`]), `None` when no obstacle is near. A move that
+/// `free` refuses (into another obstacle, out of the bounds) is not made.
 ///
 /// Why: rapier's contact with an obstacle is soft too. Crowded against a wall beside a door, a
 /// walker can sink into it by more than the simulator's 1 cm tolerance, which fails the whole
 /// run ("the contact physics failed"; it ended a calibration of the benchmark's eth after its
-/// first simulation). Only discs deeper than the tolerance are moved, so a run that passed
-/// before, which never had one at a step's start, gives the same bytes.
+/// first simulation, 1.7 cm deep). Deeper than half the radius it is left alone, and the run
+/// still fails: a centre that crossed a wall (a line, with no inside) or entered a solid
+/// obstacle is the physics failing, and which side it belongs on is no longer known. Only discs
+/// past the tolerance move, so a run whose discs never were changes nowhere; one that was,
+/// only between steps (deep after the physics step, then freed by the pairs' separation, or on
+/// the step it left the scene), gets other tracks. In the shipped scenes none was (their files
+/// came out the same bytes, README "The overlap bound").
 pub fn push_out_of_obstacles(
     pos: &mut [V2],
     radius: &[f64],
@@ -174,7 +179,8 @@ pub fn push_out_of_obstacles(
         let Some((b, sd)) = boundary(pos[i]) else {
             continue;
         };
-        if sd >= radius[i] - tol || sd.abs() < 1e-9 {
+        let depth = radius[i] - sd;
+        if depth <= tol || depth > 0.5 * radius[i] {
             continue;
         }
         // The outward normal: from the boundary towards the centre outside, away from it inside.
@@ -265,15 +271,15 @@ mod tests {
     }
 
     #[test]
-    fn a_disc_inside_a_solid_obstacle_is_moved_out_through_the_nearest_side() {
+    fn a_disc_sunk_deeper_than_half_its_radius_or_refused_is_left_alone() {
         // The half-plane y < 0 as a solid obstacle: inside, the signed distance is negative.
         let solid = |p: V2| Some(([p[0], 0.0], p[1]));
-        let mut p = vec![[0.0, -0.05]];
-        assert_eq!(
-            push_out_of_obstacles(&mut p, &[0.2], 0.01, &solid, &|_, _| true),
-            1
-        );
+        // 8 cm into it is moved out; 15 cm (past half the radius), and a centre inside, are not.
+        let mut p = vec![[0.0, 0.12], [1.0, 0.05], [2.0, -0.05]];
+        let moved = push_out_of_obstacles(&mut p, &[0.2; 3], 0.01, &solid, &|_, _| true);
+        assert_eq!(moved, 1);
         assert!((p[0][1] - (0.2 + SKIN_M)).abs() < 1e-12, "{p:?}");
+        assert_eq!((p[1], p[2]), ([1.0, 0.05], [2.0, -0.05]));
         // Refused by `free`, or with no obstacle near, nothing moves.
         let mut q = vec![[0.0, 0.1]];
         assert_eq!(

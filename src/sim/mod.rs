@@ -118,6 +118,11 @@ pub struct RunStats {
     pub min_clearance_m: Option<f64>,
     /// Agent-steps overlapping an obstacle by more than `penetration_tol_m`.
     pub obstacle_penetrations: u64,
+    /// Bodies the overlap bound moved out of an obstacle they had sunk into by more than
+    /// `penetration_tol_m` ([`contact::push_out_of_obstacles`]; left out of the card when 0, as
+    /// in every file written before it existed).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub obstacle_push_outs: u64,
     /// Smallest (centre distance − r_i − r_j) over pairs within 2.5 m, metres.
     pub min_pair_gap_m: Option<f64>,
     /// Pair-steps overlapping by more than `penetration_tol_m`.

@@ -80,6 +80,10 @@ pub(super) fn start_or_resume(
         for (differs, what) in [
             (old.config != info.config, "config"),
             (old.input_scale != info.input_scale, "input scale"),
+            (
+                old.augment != info.augment,
+                "added training data (`bench train --augment`)",
+            ),
             (old.data_digest != info.data_digest, "data (digest)"),
             (
                 old.training_revision != info.training_revision,

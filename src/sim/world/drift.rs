@@ -102,13 +102,13 @@ impl Simulation<'_> {
                 .map(|&k| env.obstacles[k as usize].boundary_point(p))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
         };
-        crate::sim::contact::push_out_of_obstacles(
+        self.stats.obstacle_push_outs += crate::sim::contact::push_out_of_obstacles(
             &mut pos,
             &radius,
             crate::sim::steer::PENETRATION_TOL_M,
             &boundary,
             &free,
-        );
+        ) as u64;
         // Out of the obstacles first, so that the pairs' separation, which makes no move into
         // an obstacle, also parts a body moved out against a neighbour.
         crate::sim::contact::separate(&mut pos, &radius, crate::sim::contact::SWEEPS, &free);
