@@ -51,6 +51,16 @@ fn an_augmented_run_trains_on_more_windows_and_says_so() {
         (Some("eth_ucy"), Some("hotel"))
     );
     let with_s = with.display().to_string();
+    // Resuming it without the same added data is refused, naming what differs.
+    let o = bench(
+        &root(),
+        &[
+            "train", "--scene", "hotel", "--model", "hho", "--preset", "quick", "--out", &with_s,
+            "--resume",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("added training data"), "{}", stderr(&o));
     let o = bench(&root(), &["eval", "--checkpoint", &with_s]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
