@@ -248,11 +248,7 @@ fn augmented_dir(canonical: PathBuf, augment: &[String]) -> PathBuf {
     if augment.is_empty() {
         return canonical;
     }
-    let name = canonical
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    canonical.with_file_name(format!("{name}_with_{}", augment.join("+")))
+    crate::pipeline::draws::beside(&canonical, &format!("_with_{}", augment.join("+")))
 }
 
 fn seeded_dir(canonical: PathBuf, seed: Option<u64>, preset_seed: u64) -> PathBuf {

@@ -35,11 +35,17 @@ pub fn seeds(sc: &Scenario, n: usize) -> Vec<u64> {
 
 /// The dataset directory of the draw at `seed`, beside the first draw's `first`.
 pub fn draw_dir(first: &Path, seed: u64) -> PathBuf {
-    let name = first
+    beside(first, &format!("_seed{seed}"))
+}
+
+/// `dir` with `suffix` appended to its last component: a directory beside it (a draw's, an
+/// ensemble member's, an augmented run's).
+pub fn beside(dir: &Path, suffix: &str) -> PathBuf {
+    let name = dir
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    first.with_file_name(format!("{name}_seed{seed}"))
+    dir.with_file_name(format!("{name}{suffix}"))
 }
 
 /// What the draws share with the first one.
