@@ -16,7 +16,8 @@ The predictions are the Trajnet++ files of `bench eval --predictions DIR`. Usage
 repository root (standard library only):
     bench eval --checkpoint RUN [--checkpoint RUN ...] --scene eth --predictions out/pred
     python3 tools/obstacle_hits.py out/pred/ground_truth/eth/biwi_eth.ndjson \
-        out/pred/MODEL/eth/biwi_eth.ndjson datasets/eth_ucy/obstacles/eth.json
+        out/pred/MODEL/eth/biwi_eth.ndjson datasets/eth_ucy/obstacles/eth.json [RADIUS_M]
+RADIUS_M is the body radius (default 0.2, `bench eval --body-radius-m`'s default).
 """
 
 import collections
@@ -196,6 +197,8 @@ def main(truth_file, model_file, obstacles_file):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4:
+    if len(sys.argv) not in (4, 5):
         sys.exit(__doc__)
-    main(*sys.argv[1:])
+    if len(sys.argv) == 5:
+        RADIUS_M = float(sys.argv[4])
+    main(*sys.argv[1:4])
