@@ -107,7 +107,7 @@ pub struct TrainArgs {
     /// attention (`default` 16, `paper` 64).
     #[arg(long)]
     pub embed: Option<usize>,
-    /// Add every scene's train part of this dataset (a synthetic one written by `bench
+    /// Add the train part of this dataset (of one scene: a synthetic one written by `bench
     /// simulate`, e.g. of `scenarios/augment/street_doors.json`) to the training recordings;
     /// validation stays the split's own val part. Repeatable. Refused when it is the dataset
     /// trained on, has more than one scene, was fitted to the scene held out (its card's
