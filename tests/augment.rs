@@ -21,6 +21,15 @@ fn short_street_doors(dir: &Path) -> String {
     out_s
 }
 
+/// `bench train --scene hotel --model hho --preset quick` with `extra` arguments.
+fn train_hotel_quick(extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "train", "--scene", "hotel", "--model", "hho", "--preset", "quick",
+    ];
+    args.extend_from_slice(extra);
+    bench(&root(), &args)
+}
+
 fn run_json(run: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(run.join("run.json")).unwrap()).unwrap()
 }
@@ -31,11 +40,7 @@ fn an_augmented_run_trains_on_more_windows_and_says_so() {
     let synthetic = short_street_doors(dir.path());
     let train = |out: &Path, extra: &[&str]| {
         let out_s = out.display().to_string();
-        let mut args = vec![
-            "train", "--scene", "hotel", "--model", "hho", "--preset", "quick", "--out", &out_s,
-        ];
-        args.extend_from_slice(extra);
-        let o = bench(&root(), &args);
+        let o = train_hotel_quick(&[&["--out", out_s.as_str()], extra].concat());
         assert!(o.status.success(), "{}", stderr(&o));
     };
     let (plain, with) = (dir.path().join("plain"), dir.path().join("with"));
@@ -52,13 +57,7 @@ fn an_augmented_run_trains_on_more_windows_and_says_so() {
     );
     let with_s = with.display().to_string();
     // Resuming it without the same added data is refused, naming what differs.
-    let o = bench(
-        &root(),
-        &[
-            "train", "--scene", "hotel", "--model", "hho", "--preset", "quick", "--out", &with_s,
-            "--resume",
-        ],
-    );
+    let o = train_hotel_quick(&["--out", &with_s, "--resume"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("added training data"), "{}", stderr(&o));
     let o = bench(&root(), &["eval", "--checkpoint", &with_s]);
@@ -76,30 +75,16 @@ fn a_crowd_fitted_to_the_held_out_scene_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     // A card whose scene says it mirrors the real hotel (as `bench calibrate --scene hotel`'s
     // crowds do): its data must not train the run held out for hotel.
-    std::fs::write(
-        dir.path().join("dataset.json"),
-        r#"{"name": "hotel_copy",
-            "format": {"columns": "frame_id ped_id x y", "separator": "tab", "frame_step": 10, "dt_s": 0.4, "units": "metres"},
-            "scenes": {"hotel_copy": {"camera": "c", "test": ["rec"], "real": "hotel"}},
-            "cameras": {"c": {"obstacles": "obstacles/c.json"}},
-            "recordings": {"rec": {"camera": "c"}}}"#,
-    )
-    .unwrap();
-    let ds = dir.path().display().to_string();
-    let o = bench(
-        &root(),
-        &[
-            "train",
-            "--scene",
-            "hotel",
-            "--model",
-            "hho",
-            "--preset",
-            "quick",
-            "--augment",
-            &ds,
-        ],
+    card(
+        dir.path(),
+        "hotel_copy",
+        &["hotel_copy"],
+        0.4,
+        "",
+        Some("hotel"),
     );
+    let ds = dir.path().display().to_string();
+    let o = train_hotel_quick(&["--augment", &ds]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
@@ -115,13 +100,17 @@ fn a_crowd_fitted_to_the_held_out_scene_is_refused() {
 }
 
 /// A dataset card in `dir` named `name` with `scenes` scenes of one recording each, recorded
-/// every `dt_s`, whose train parts hold `train` (the same text in each).
-fn card(dir: &Path, name: &str, scenes: &[&str], dt_s: f64, train: &str) {
+/// every `dt_s`, whose train parts hold `train` (the same text in each), and whose scenes say
+/// they were fitted to the real scene `real`, if given.
+fn card(dir: &Path, name: &str, scenes: &[&str], dt_s: f64, train: &str, real: Option<&str>) {
+    let real = real.map_or(String::new(), |r| format!(r#", "real": "{r}""#));
     let mut scene_cards = Vec::new();
     for s in scenes {
         std::fs::create_dir_all(dir.join(format!("splits/{s}/train"))).unwrap();
         std::fs::write(dir.join(format!("splits/{s}/train/rec_{s}.txt")), train).unwrap();
-        scene_cards.push(format!(r#""{s}": {{"camera": "c", "test": ["rec_{s}"]}}"#));
+        scene_cards.push(format!(
+            r#""{s}": {{"camera": "c", "test": ["rec_{s}"]{real}}}"#
+        ));
     }
     std::fs::create_dir_all(dir.join("obstacles")).unwrap();
     std::fs::write(dir.join("obstacles/c.json"), r#"{"obstacles": []}"#).unwrap();
@@ -151,7 +140,7 @@ fn what_would_leak_the_held_out_scene_or_mix_time_scales_is_refused() {
         .collect();
     let make = |sub: &str, name: &str, scenes: &[&str], dt: f64, train: &str| {
         let d = dir.path().join(sub);
-        card(&d, name, scenes, dt, train);
+        card(&d, name, scenes, dt, train, None);
         d.display().to_string()
     };
     let two_scenes = make("two", "two_scenes", &["a", "b"], 0.4, &walk);
@@ -165,11 +154,7 @@ fn what_would_leak_the_held_out_scene_or_mix_time_scales_is_refused() {
     let fine = make("fine", "fine", &["a"], 0.4, &walk);
     let eth_ucy = root().join("datasets/eth_ucy").display().to_string();
     let refused = |extra: &[&str], expect: &str| {
-        let mut args = vec![
-            "train", "--scene", "hotel", "--model", "hho", "--preset", "quick",
-        ];
-        args.extend_from_slice(extra);
-        let o = bench(&root(), &args);
+        let o = train_hotel_quick(extra);
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", stderr(&o));
         let e = stderr(&o);
         assert!(

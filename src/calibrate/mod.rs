@@ -238,7 +238,7 @@ pub fn measure(recordings: &[Recording], min_flow_tracks: usize) -> Measured {
     let time_of = |w: usize| tracks[walkers[w]].duration_s();
     let mut kept_time = 0.0;
     for ((o, _), members) in &pairs {
-        if members.len() < min_flow_tracks.max(1) {
+        if members.len() < min_flow_tracks {
             continue;
         }
         kept += members.len();

@@ -33,7 +33,7 @@ pub struct CalibrateRequest<'a> {
     /// The scenario file's path (named in messages; nothing is written there by this).
     pub path: &'a std::path::Path,
     /// Tracks an (entry, exit) pair needs to be a flow ([`super::MIN_FLOW_TRACKS`] by default;
-    /// 0 counts as 1, which `bench calibrate` refuses).
+    /// 0 keeps every route, as 1 does; `bench calibrate` refuses it).
     pub min_flow_tracks: usize,
 }
 

@@ -260,11 +260,7 @@ fn schema_ref(out: &std::path::Path) -> Option<String> {
 
 /// The numeric arguments' checks, before anything is read.
 fn check_args(a: &CalibrateArgs) -> Result<(), UsageError> {
-    if a.min_flow_tracks == 0 {
-        return Err(UsageError(
-            "--min-flow-tracks: found 0, expected at least 1 track per flow".to_string(),
-        ));
-    }
+    super::at_least_one("--min-flow-tracks", a.min_flow_tracks, "1 track per flow")?;
     if let Some(d) = a.duration_s
         && !(60.0..=3600.0).contains(&d)
     {

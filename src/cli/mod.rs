@@ -132,3 +132,13 @@ pub(crate) use out;
 #[derive(Debug, thiserror::Error)]
 #[error("{0}")]
 pub struct UsageError(pub String);
+
+/// `value` if it is at least 1, else the usage error naming `flag` and `what` was expected.
+pub(crate) fn at_least_one(flag: &str, value: usize, what: &str) -> Result<usize, UsageError> {
+    if value == 0 {
+        return Err(UsageError(format!(
+            "{flag}: found 0, expected at least {what}"
+        )));
+    }
+    Ok(value)
+}

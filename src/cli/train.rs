@@ -9,8 +9,11 @@ use clap::Args;
 
 use crate::data::{Dataset, Part};
 use crate::model::ModelName;
+use crate::pipeline::augment::{Augmentation, augmentation};
 use crate::pipeline::job::{member_dir, run_dir};
 use crate::train::{Preset, TrainConfig, TrainOptions, train};
+
+use super::at_least_one;
 
 #[derive(Debug, Args)]
 pub struct TrainArgs {
@@ -115,16 +118,6 @@ pub struct TrainArgs {
     /// the run goes to `<model>_<preset>_with_<name>` beside the canonical run directory.
     #[arg(long, value_name = "DATASET")]
     pub augment: Vec<String>,
-}
-
-/// `value` if it is at least 1, else the usage error naming `flag` and `what` was expected.
-fn at_least_one(flag: &str, value: usize, what: &str) -> Result<usize, super::UsageError> {
-    if value == 0 {
-        return Err(super::UsageError(format!(
-            "{flag}: found 0, expected at least {what}"
-        )));
-    }
-    Ok(value)
 }
 
 /// `value` if `ok(value)`, else the usage error naming `flag`, the value and what was expected.
@@ -237,18 +230,9 @@ fn apply_model_overrides(a: &TrainArgs, cfg: &mut TrainConfig) -> anyhow::Result
 /// Where a run goes without `--out`: the canonical directory of its model, scene and preset,
 /// or, trained at another seed than the preset's, `<canonical>_seed<S>` beside it, where `bench
 /// table --members` keeps (and finds) the members of a seed ensemble.
-fn default_out(dataset: &str, a: &TrainArgs, preset_seed: u64, augment: &[String]) -> PathBuf {
+fn default_out(dataset: &str, a: &TrainArgs, preset_seed: u64, augment: &Augmentation) -> PathBuf {
     let canonical = run_dir(Path::new("runs"), dataset, &a.scene, a.model, a.preset);
-    seeded_dir(augmented_dir(canonical, augment), a.seed, preset_seed)
-}
-
-/// `<canonical>_with_<a>+<b>` for a run whose training recordings include datasets `a` and `b`,
-/// so it never takes the place of (or is taken for) the run on the split alone.
-fn augmented_dir(canonical: PathBuf, augment: &[String]) -> PathBuf {
-    if augment.is_empty() {
-        return canonical;
-    }
-    crate::pipeline::draws::beside(&canonical, &format!("_with_{}", augment.join("+")))
+    seeded_dir(augment.dir(canonical), a.seed, preset_seed)
 }
 
 fn seeded_dir(canonical: PathBuf, seed: Option<u64>, preset_seed: u64) -> PathBuf {
@@ -264,17 +248,14 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
     let mut cfg = TrainConfig::preset(a.preset, a.model)?;
     let preset_seed = cfg.seed;
     apply_overrides(&a, &mut cfg)?;
-    let crate::pipeline::augment::Augmentation {
-        names: augment,
-        train: extra,
-    } = crate::pipeline::augment::augmentation(&ds, &a.scene, &a.augment)?;
+    let mut train_recs = ds.load(&a.scene, Part::Train)?;
+    let val_recs = ds.load(&a.scene, Part::Val)?;
+    let augment = augmentation(&ds, &a.scene, &[&train_recs, &val_recs], &a.augment)?;
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| default_out(&ds.card.name, &a, preset_seed, &augment));
-    let mut train_recs = ds.load(&a.scene, Part::Train)?;
-    train_recs.extend(extra);
-    let val_recs = ds.load(&a.scene, Part::Val)?;
+    train_recs.extend(augment.train);
     let opts = TrainOptions {
         resume: a.resume,
         stop_after_epochs: None,
@@ -283,7 +264,7 @@ pub fn run(a: TrainArgs) -> anyhow::Result<ExitCode> {
         dataset: ds.card.name.clone(),
         scene: a.scene.clone(),
         threads: 0,
-        augment,
+        augment: augment.names,
     };
     let t0 = Instant::now();
     let outcome = train(&cfg, &train_recs, &val_recs, &out, &opts)
@@ -330,8 +311,12 @@ mod tests {
     #[test]
     fn an_augmented_run_goes_beside_the_canonical_run() {
         let canonical = PathBuf::from("runs/eth_ucy/eth/hho_cv_default");
-        assert_eq!(augmented_dir(canonical.clone(), &[]), canonical);
-        let with = augmented_dir(canonical, &["street_doors".into()]);
+        assert_eq!(Augmentation::default().dir(canonical.clone()), canonical);
+        let doors = Augmentation {
+            names: vec!["street_doors".into()],
+            train: Vec::new(),
+        };
+        let with = doors.dir(canonical);
         assert_eq!(
             with,
             PathBuf::from("runs/eth_ucy/eth/hho_cv_default_with_street_doors")

@@ -15,6 +15,7 @@
 //! - a card name that cannot name a directory (the run goes to `…_with_<name>`).
 
 use std::collections::BTreeSet;
+use std::path::PathBuf;
 
 use super::PipelineError;
 use crate::data::{Dataset, Part, Recording};
@@ -32,24 +33,38 @@ fn refuse(spec: &str, why: String) -> PipelineError {
     PipelineError::Usage(format!("--augment {spec}: {why}"))
 }
 
+impl Augmentation {
+    /// Where a run with it goes by default: `<canonical>_with_<a>+<b>` beside the run on the
+    /// split alone, so it never takes (or is taken for) that run's place.
+    pub fn dir(&self, canonical: PathBuf) -> PathBuf {
+        if self.names.is_empty() {
+            return canonical;
+        }
+        super::draws::beside(&canonical, &format!("_with_{}", self.names.join("+")))
+    }
+}
+
 /// Opens and checks the `--augment` datasets `specs` (names under datasets/ or directories)
-/// for a run on the `scene` split of `trained` (module doc).
+/// for a run on the `scene` split of `trained`, whose train and val parts (`split`) the caller
+/// has loaded already (module doc).
 pub fn augmentation(
     trained: &Dataset,
     scene: &str,
+    split: &[&[Recording]],
     specs: &[String],
 ) -> Result<Augmentation, PipelineError> {
     let mut out = Augmentation::default();
     if specs.is_empty() {
         return Ok(out);
     }
-    // The bytes of every recording of the split: its train, val and test parts.
-    let mut own = BTreeSet::new();
-    for part in [Part::Train, Part::Val, Part::Test] {
-        for r in trained.load(scene, part)? {
-            own.insert(r.provenance.sha256.clone());
-        }
-    }
+    // The bytes of every recording of the split: its train and val parts, and its test part.
+    let test = trained.load(scene, Part::Test)?;
+    let own: BTreeSet<&str> = split
+        .iter()
+        .flat_map(|part| part.iter())
+        .chain(&test)
+        .map(|r| r.provenance.sha256.as_str())
+        .collect();
     for spec in specs {
         let ds = Dataset::open(spec).map_err(|e| refuse(spec, e.to_string()))?;
         let name = ds.card.name.clone();
@@ -61,7 +76,10 @@ pub fn augmentation(
                 format!("{e}; expected a dataset with a train part, as `bench simulate` writes"),
             )
         })?;
-        if let Some(r) = recs.iter().find(|r| own.contains(&r.provenance.sha256)) {
+        if let Some(r) = recs
+            .iter()
+            .find(|r| own.contains(r.provenance.sha256.as_str()))
+        {
             return Err(refuse(
                 spec,
                 format!(

@@ -68,6 +68,15 @@ pub const PAPER_TABLE_1: &str = "| Method | ETH | HOTEL | ZARA1 | ZARA2 | UNIV |
 | Social-STGCNN best-of-20 (its paper; average only quoted here) | | | | | | 0.44/0.75 |\n";
 
 impl TableReport {
+    /// A row's method as the tables print it: marked `(quick)` at the smoke-test preset.
+    fn label(&self, model: &str) -> String {
+        if self.preset == "quick" {
+            format!("{model} (quick)")
+        } else {
+            model.to_string()
+        }
+    }
+
     /// The section naming each learned row's runs and seeds (empty when no row has any, as in a
     /// table of baselines or one written before the member list).
     fn runs_markdown(&self) -> String {
@@ -90,14 +99,9 @@ impl TableReport {
                 .iter()
                 .map(|c| format!("`{}`", c.dir.replace('|', "\\|")))
                 .collect();
-            let label = if self.preset == "quick" {
-                format!("{} (quick)", t.model)
-            } else {
-                t.model.clone()
-            };
             out += &format!(
                 "| {} | {} | {} | {} |\n",
-                label,
+                self.label(&t.model),
                 t.scene,
                 seeds.join(", "),
                 dirs.join(", ")
@@ -163,12 +167,7 @@ impl TableReport {
                             .unwrap_or_else(|| "–".into())
                     })
                     .collect();
-                let label = if quick {
-                    format!("{m} (quick)")
-                } else {
-                    m.clone()
-                };
-                out += &format!("| {label} | {} |\n", cells.join(" | "));
+                out += &format!("| {} | {} |\n", self.label(m), cells.join(" | "));
             }
         }
         out += "\n## Collisions and obstacle-critical agents (deterministic prediction)\n\n";

@@ -96,9 +96,20 @@ impl Simulation<'_> {
                     .iter()
                     .all(|&k| env.obstacles[k as usize].distance(p) >= r)
         };
+        // A body can have sunk only into an obstacle whose box it reaches: the parry2d query is
+        // made for those alone (the boxes once per step), not for every obstacle near it.
+        let reach = radius.iter().copied().fold(0.0, f64::max);
+        let boxes: Vec<[f64; 4]> = env.obstacles.iter().map(|o| o.bounds()).collect();
         let boundary = |p: V2| {
             env.near(p)
                 .iter()
+                .filter(|&&k| {
+                    let [x0, y0, x1, y1] = boxes[k as usize];
+                    p[0] >= x0 - reach
+                        && p[0] <= x1 + reach
+                        && p[1] >= y0 - reach
+                        && p[1] <= y1 + reach
+                })
                 .map(|&k| env.obstacles[k as usize].boundary_point(p))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
         };
