@@ -69,6 +69,76 @@ fn annotation_noise_moves_only_walkers_written_positions() {
     );
 }
 
+/// Walkers crossing a street at 40 a minute for 60 s, with 3 cm of annotation noise spread
+/// between walkers by `spread` (`None`: the key left out).
+fn crossing(spread: Option<f64>) -> crowdbench::sim::SimOutput {
+    let key = spread.map_or(String::new(), |s| {
+        format!(r#", "position_noise_spread": {s}"#)
+    });
+    let text = format!(
+        r#"{{"name": "spread", "seed": 5,
+        "bounds": {{"min": [0, 0], "max": [20, 6]}},
+        "flows": [{{"origin": {{"rect": [0, 0.5, 1, 5.5]}}, "destination": {{"rect": [19, 0, 20, 6]}},
+                   "rate_per_min": 40, "speed": {{"mean_m_s": 1.3, "std_m_s": 0}}}}],
+        "simulation": {{"duration_s": 60, "position_noise_m": 0.03{key}}}}}"#
+    );
+    let sc =
+        parse_scenario(Path::new("spread.json"), text.as_bytes()).unwrap_or_else(|e| panic!("{e}"));
+    simulate(&sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Each walker's RMS offset of its noisy written positions from the noise-free ones.
+fn per_walker_noise(
+    clean: &crowdbench::sim::SimOutput,
+    noisy: &crowdbench::sim::SimOutput,
+) -> Vec<f64> {
+    let mut sums: std::collections::BTreeMap<i64, (f64, usize)> = Default::default();
+    let (a, b) = (&clean.recording.rows, &noisy.recording.rows);
+    assert_eq!(a.len(), b.len());
+    for (r, s) in a.iter().zip(b) {
+        assert_eq!((r.frame, r.ped), (s.frame, s.ped), "the motion is the same");
+        let e = sums.entry(r.ped).or_default();
+        e.0 += (s.x - r.x).powi(2) + (s.y - r.y).powi(2);
+        e.1 += 2;
+    }
+    sums.values()
+        .filter(|(_, n)| *n >= 20)
+        .map(|(s, n)| (s / *n as f64).sqrt())
+        .collect()
+}
+
+#[test]
+fn the_noise_spread_scales_each_walkers_noise_and_nothing_else() {
+    // The key at 0 is the key left out, to the byte.
+    let plain = crossing(None);
+    assert_eq!(crossing(Some(0.0)).recording.rows, plain.recording.rows);
+    let clean = {
+        let text = r#"{"name": "spread", "seed": 5,
+            "bounds": {"min": [0, 0], "max": [20, 6]},
+            "flows": [{"origin": {"rect": [0, 0.5, 1, 5.5]}, "destination": {"rect": [19, 0, 20, 6]},
+                       "rate_per_min": 40, "speed": {"mean_m_s": 1.3, "std_m_s": 0}}],
+            "simulation": {"duration_s": 60}}"#;
+        let sc = parse_scenario(Path::new("spread.json"), text.as_bytes())
+            .unwrap_or_else(|e| panic!("{e}"));
+        simulate(&sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let cv = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt() / m
+    };
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    let one = per_walker_noise(&clean, &plain);
+    let spread = per_walker_noise(&clean, &crossing(Some(0.75)));
+    assert!(one.len() >= 20, "{} walkers", one.len());
+    // One level: every walker's RMS offset is the 3 cm, up to its samples' chance (about
+    // 1/sqrt(2n) ≈ 0.1 of it); spread at 0.75, the walkers differ by far more, and the RMS over
+    // all walkers stays about 3 cm (E[scale²] = 1).
+    assert!(cv(&one) < 0.15, "one level: cv {}", cv(&one));
+    assert!(cv(&spread) > 0.5, "spread: cv {}", cv(&spread));
+    assert!((rms(&one) - 0.03).abs() < 0.003, "{}", rms(&one));
+    assert!((rms(&spread) - 0.03).abs() < 0.012, "{}", rms(&spread));
+}
+
 #[test]
 fn calibrating_hotel_writes_a_valid_reproducible_scenario_that_matches_the_fit() {
     let dir = tempfile::tempdir().expect("tempdir");

@@ -37,13 +37,16 @@
 //! walkers), the closest, refitted, is kept if its motion is closer still; last, if the crowd's
 //! count of people varies less than the real one, scene-wide **arrival waves** ([`waves`])
 //! are tried at a few spreads and the closest in motion and people per frame is kept if
-//! closer than steady rates (the search itself: [`search`]).
+//! closer than steady rates; and where noise is written, its **spread between walkers**
+//! ([`noise`]: some tracks clean, some rough) is tried at a few log-spreads and the closest in
+//! motion and speed kept if closer than one level (the search itself: [`search`]).
 //! Nothing is tuned on a train/val/test split: calibration reads the whole recording of the
 //! scene, which is what `bench stats` compares against.
 
 pub mod avoidance;
 pub mod fit;
 pub mod flows;
+pub mod noise;
 pub mod regions;
 pub mod search;
 pub mod spec;
@@ -150,6 +153,10 @@ pub struct Calibration {
     /// The arrival waves tried last, the written one marked (empty: the fitted scene's count
     /// of people already varied as much as the real one) ([`waves`]).
     pub waves: Vec<waves::WaveTrial>,
+    /// The spreads of the annotation noise between walkers tried last, the first one level
+    /// for all (spread 0, the scenario as the waves left it), the written one marked (empty:
+    /// the scene has no noise) ([`noise`]).
+    pub noise: Vec<noise::NoiseTrial>,
 }
 
 fn round_to(x: f64, step: f64) -> f64 {

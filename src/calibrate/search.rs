@@ -1,10 +1,13 @@
 //! The search a calibration runs over a measured scene (see the module doc of [`super`]):
-//! the fit with each avoidance, then a drift of the walking direction, then arrival waves, each
-//! step starting from the scenario the one before kept.
+//! the fit with each avoidance, then a drift of the walking direction, then arrival waves, then
+//! the annotation noise's spread between walkers, each step starting from the scenario the one
+//! before kept.
 
 use super::avoidance::{self, Avoidance, AvoidanceTrial};
 use super::fit::{self, CalibrateError, Fitted};
-use super::{Calibration, FitRound, Measured, Targets, measure, spec, targets_of, wander, waves};
+use super::{
+    Calibration, FitRound, Measured, Targets, measure, noise, spec, targets_of, wander, waves,
+};
 use crate::data::Recording;
 use crate::data::stats::{CrowdStats, crowd_stats};
 use crate::geometry::ObstacleSpec;
@@ -54,6 +57,8 @@ struct Behaviours {
     avoidance: Avoidance,
     drift: wander::Drift,
     waves_sd: f64,
+    /// Log-spread of the walkers' annotation noise scales (0: one level).
+    noise_spread: f64,
 }
 
 /// The scenario a step keeps, and what the next one starts from.
@@ -73,7 +78,7 @@ impl Scene<'_> {
             &self.real,
             factors,
             b.avoidance,
-            (b.drift, b.waves_sd),
+            (b.drift, b.waves_sd, b.noise_spread),
         );
         let mut s = spec::scenario_spec(
             self.req.name,
@@ -87,7 +92,8 @@ impl Scene<'_> {
         if let Some(d) = self.req.duration_s {
             s.simulation.duration_s = Some(d);
         }
-        waves::with_waves(wander::with_wander(s, b.drift), b.waves_sd)
+        let s = waves::with_waves(wander::with_wander(s, b.drift), b.waves_sd);
+        noise::with_noise_spread(s, b.noise_spread)
     }
 
     /// The fit ([`fit::fit`]) of the scenario with behaviours `b`, from the factors `start`.
@@ -126,6 +132,7 @@ fn fit_avoidances(scene: &Scene) -> Result<(Kept, f64, Vec<AvoidanceTrial>), Cal
             avoidance,
             drift: wander::Drift::NONE,
             waves_sd: 0.0,
+            noise_spread: 0.0,
         };
         let fitted = scene.fit(b, [1.0; 4])?;
         let motion = avoidance::motion_miss(scene.real_stats, &fitted.stats);
@@ -217,6 +224,45 @@ fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, Vec<waves::WaveTrial>
     ))
 }
 
+/// The annotation noise's spread between walkers ([`noise`]), tried if the scene has noise;
+/// the closest spread, if closer than one level for all, is written. The motion does not
+/// change with it, so nothing is refitted and the fit's rounds stay.
+fn add_noise_spread(
+    scene: &Scene,
+    kept: Kept,
+) -> Result<(Kept, Vec<noise::NoiseTrial>), CalibrateError> {
+    if kept.spec.simulation.position_noise_m.unwrap_or(0.0) <= 0.0 {
+        return Ok((kept, Vec::new()));
+    }
+    let real = scene.real_stats;
+    let mut trials = vec![noise::NoiseTrial {
+        spread: 0.0,
+        score: noise::score(real, &kept.stats),
+        chosen: false,
+    }];
+    trials.extend(noise::try_spreads(&kept.spec, real, scene.req.path)?);
+    let Some(k) = noise::best_spread(&trials[1..], trials[0].score).map(|k| k + 1) else {
+        trials[0].chosen = true;
+        return Ok((kept, trials));
+    };
+    trials[k].chosen = true;
+    let b = Behaviours {
+        noise_spread: trials[k].spread,
+        ..kept.behaviours
+    };
+    let spec = scene.build(b, kept.factors);
+    let stats = fit::simulate_stats(&spec, scene.req.path)?;
+    Ok((
+        Kept {
+            spec,
+            stats,
+            behaviours: b,
+            ..kept
+        },
+        trials,
+    ))
+}
+
 /// Calibrates a scenario to `recordings` with the scene's `obstacles` (module doc).
 pub fn calibrate(
     recordings: &[Recording],
@@ -238,7 +284,8 @@ pub fn calibrate(
     };
     let (straight, motion, avoidance) = fit_avoidances(&scene)?;
     let (drifted, wander) = add_drift(&scene, straight, motion)?;
-    let (written, waves) = add_waves(&scene, drifted)?;
+    let (waved, waves) = add_waves(&scene, drifted)?;
+    let (written, noise) = add_noise_spread(&scene, waved)?;
     let real = scene.real;
     Ok(Calibration {
         spec: written.spec,
@@ -249,5 +296,6 @@ pub fn calibrate(
         avoidance,
         wander,
         waves,
+        noise,
     })
 }

@@ -122,6 +122,7 @@ pub fn scenario_spec(
             stuck_after_s: None,
             position_noise_m: (measured.noise_m >= NOISE_FROM_M)
                 .then(|| round_to(measured.noise_m, 0.001)),
+            position_noise_spread: None,
         },
         split: Default::default(),
         protocol: Default::default(),
@@ -135,10 +136,10 @@ pub fn description(
     real: &Targets,
     [speed, rate, dwell, burst]: [f64; 4],
     avoidance: Avoidance,
-    (wander, waves): (super::wander::Drift, f64),
+    (wander, waves, noise_spread): (super::wander::Drift, f64, f64),
 ) -> String {
     format!(
-        "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), {}, annotation noise {:.3} m; the {} fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame{} and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (tried smooth at 6, 12, 18 and 24° and by turns at 5, 10, 15 and 20°: the drift whose walking motion is closest among those that keep the median turn per step in every neighbour band within 1° of the real one or no further off than straight walkers, written if closer than walking straight after its refit); arrival waves: {} (tried at spreads of 0.25, 0.5, 0.75 and 1 when the fitted crowd's people per frame vary less than the real ones: the closest in walking motion and people per frame, written if closer than steady rates, refitted if that comes closer still).",
+        "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), {}, annotation noise {:.3} m{}; the {} fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame{} and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (tried smooth at 6, 12, 18 and 24° and by turns at 5, 10, 15 and 20°: the drift whose walking motion is closest among those that keep the median turn per step in every neighbour band within 1° of the real one or no further off than straight walkers, written if closer than walking straight after its refit); arrival waves: {} (tried at spreads of 0.25, 0.5, 0.75 and 1 when the fitted crowd's people per frame vary less than the real ones: the closest in walking motion and people per frame, written if closer than steady rates, refitted if that comes closer still).",
         req.command,
         crate::VERSION,
         req.source,
@@ -153,6 +154,13 @@ pub fn description(
             "walkers arriving one at a time (Poisson)".to_string()
         },
         measured.noise_m,
+        if noise_spread > 0.0 {
+            format!(
+                ", each walker's scaled by a log-normal factor of log-spread {noise_spread} (tried at 0.25, 0.5 and 0.75: the closest in walking motion and speed, written if closer than one level for all)"
+            )
+        } else {
+            String::new()
+        },
         if req.bursts {
             "four factors (with the burst size)"
         } else {

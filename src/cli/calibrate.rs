@@ -134,7 +134,7 @@ fn summary(c: &Calibration) -> String {
     s
 }
 
-/// The avoidances, drifts and arrival waves tried, the written ones marked.
+/// The avoidances, drifts, arrival waves and noise spreads tried, the written ones marked.
 fn choices(c: &Calibration) -> String {
     let mut s = String::new();
     s.push_str("\navoidance (each fitted; motion miss: sum of W1/σ over turning, acceleration, straightness and neighbour distance):\n");
@@ -187,6 +187,31 @@ fn choices(c: &Calibration) -> String {
     }
     if !c.waves.is_empty() && !c.waves.iter().any(|w| w.chosen) {
         s.push_str("  none written: no spread came closer than steady rates\n");
+    }
+    s.push_str(&noise_spreads(c));
+    s
+}
+
+/// The annotation noise's spreads between walkers tried, the written one marked.
+fn noise_spreads(c: &Calibration) -> String {
+    let mut s = String::from(
+        "\nannotation noise spread between walkers (one simulation each of the written scenario; score: motion miss + speed W1/σ):\n",
+    );
+    if c.noise.is_empty() {
+        s.push_str("  not tried: no annotation noise is written\n");
+    }
+    for n in &c.noise {
+        s.push_str(&format!(
+            "  log-spread {}{}: score {:.3}{}\n",
+            n.spread,
+            if n.spread == 0.0 {
+                " (one level for every walker)"
+            } else {
+                ""
+            },
+            n.score,
+            if n.chosen { "  (written)" } else { "" }
+        ));
     }
     s
 }
@@ -333,6 +358,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
             "avoidance": c.avoidance,
             "wander": c.wander,
             "waves": c.waves,
+            "noise_spread": c.noise,
             "real": c.real,
             "real_stats": c.real_stats.stats,
         });

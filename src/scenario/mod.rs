@@ -238,6 +238,9 @@ pub struct Timing {
     pub stuck_after_s: f64,
     /// Standard deviation of the annotation noise on written walking positions, m.
     pub position_noise_m: f64,
+    /// Log-spread of each walker's noise scale (0: every walker the same), see
+    /// [`spec::SimulationSpec::position_noise_spread`].
+    pub position_noise_spread: f64,
 }
 
 /// Fractions of the recorded time per split part; they sum to 1.

@@ -312,6 +312,13 @@ pub struct SimulationSpec {
     /// position stays put in the real data; not to the simulated state), m [0].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub position_noise_m: Option<f64>,
+    /// Walker-to-walker spread of the annotation noise: each walker's noise is scaled by
+    /// `exp(s·z − s²)`, `z` a standard normal drawn once per walker, so the mean noise variance
+    /// stays `position_noise_m²` while some tracks come out clean and some rough, as in the
+    /// hand-clicked BIWI recordings (real eth's per-track median acceleration varies twice as
+    /// much between tracks as one noise level gives); needs `position_noise_m` > 0 [0].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_noise_spread: Option<f64>,
 }
 
 /// Split fractions of the recorded time.

@@ -134,6 +134,9 @@ pub fn dataset_files(sc: &Scenario, out: &SimOutput) -> Vec<(PathBuf, Vec<u8>)> 
     if t.position_noise_m > 0.0 {
         simulation["position_noise_m"] = json!(t.position_noise_m);
     }
+    if t.position_noise_spread > 0.0 {
+        simulation["position_noise_spread"] = json!(t.position_noise_spread);
+    }
     let card = json!({
         "name": name,
         "description": sc.description,

@@ -40,6 +40,9 @@ struct Agent {
     behaviour: Behaviour,
     /// Its drift ([`super::wander`]), drawn on its first step; `None` without wandering.
     wander: Option<Wander>,
+    /// Factor on the annotation noise of its written positions (1 unless the noise is spread
+    /// between walkers, [`crate::scenario::spec::SimulationSpec::position_noise_spread`]).
+    noise_scale: f64,
 }
 
 struct FlowState {
@@ -89,6 +92,9 @@ pub struct Simulation<'a> {
     rng: ChaCha8Rng,
     /// The annotation noise's own stream ([`Simulation::record`]).
     noise_rng: ChaCha8Rng,
+    /// Each walker's noise scale, drawn at its spawn (a stream of its own, so the noise draws
+    /// themselves are the same with or without the spread).
+    noise_scale_rng: ChaCha8Rng,
     /// The wandering's own stream and step constants (`None`: `wander_deg` is 0), so a scene
     /// without wandering draws nothing from it and simulates as before.
     wander_rng: ChaCha8Rng,
@@ -177,6 +183,7 @@ impl<'a> Simulation<'a> {
             flows,
             rng: ChaCha8Rng::seed_from_u64(sc.seed),
             noise_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x006e_6f69_7365),
+            noise_scale_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x6e73_6361_6c65),
             wander_rng: ChaCha8Rng::seed_from_u64(sc.seed ^ 0x0000_7761_6e64_6572),
             wander_step: (sc.social_force.wander_deg > 0.0).then(|| {
                 let f = &sc.social_force;

@@ -205,6 +205,20 @@ pub fn timing(c: &mut Ctx, s: &ScenarioSpec) -> Timing {
         |x| (0.0..=0.5).contains(&x),
         "a standard deviation in metres, 0 ≤ σ ≤ 0.5",
     );
+    let noise_spread = c.num(
+        "simulation.position_noise_spread",
+        t.position_noise_spread,
+        0.0,
+        |x| (0.0..=2.0).contains(&x),
+        "a log-spread, 0 ≤ s ≤ 2",
+    );
+    if noise_spread > 0.0 && noise == 0.0 {
+        c.push(
+            "simulation.position_noise_spread",
+            num(noise_spread),
+            "0 unless simulation.position_noise_m > 0 (the noise it spreads)",
+        );
+    }
     let ratio = record / dt;
     let steps_per_record = ratio.round();
     if dt > 0.0
@@ -232,6 +246,7 @@ pub fn timing(c: &mut Ctx, s: &ScenarioSpec) -> Timing {
         steps_per_record: steps_per_record as u32,
         stuck_after_s: stuck,
         position_noise_m: noise,
+        position_noise_spread: noise_spread,
     }
 }
 

@@ -9,8 +9,9 @@ use super::{Row, RunStats, SimError, Simulation};
 impl Simulation<'_> {
     /// Records the current positions as frame `sample · 10`.
     ///
-    /// Walking agents' positions get the scenario's annotation noise, drawn from a stream of
-    /// their own so the simulated motion is the same with or without it.
+    /// Walking agents' positions get the scenario's annotation noise (times the walker's
+    /// [`noise_scale`](super::spawn::noise_scale)), drawn from a stream of their own so the
+    /// simulated motion is the same with or without it.
     pub(super) fn record(&mut self, sample: i64) {
         let sigma = self.sc.timing.position_noise_m;
         for a in &self.agents {
@@ -21,6 +22,7 @@ impl Simulation<'_> {
                     StandardNormal.sample(&mut self.noise_rng),
                     StandardNormal.sample(&mut self.noise_rng),
                 ];
+                let sigma = sigma * a.noise_scale;
                 p = [p[0] + sigma * z[0], p[1] + sigma * z[1]];
             }
             self.rows.push(Row {

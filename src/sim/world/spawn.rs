@@ -4,7 +4,7 @@
 //! Split from `world.rs`: the same `Simulation`, its state private to the world module.
 
 use rand::Rng;
-use rand_distr::{Distribution, Exp, Normal};
+use rand_distr::{Distribution, Exp, Normal, StandardNormal};
 use rapier2d::prelude::{ColliderBuilder, RigidBodyBuilder};
 
 use super::{Agent, Simulation, advance_behaviour, rv};
@@ -12,6 +12,14 @@ use crate::scenario::{Rect, Region};
 use crate::sim::dwell::Behaviour;
 use crate::sim::forces::{V2, add, norm, scale, sub, unit};
 use crate::sim::steer::AgentState;
+
+/// A walker's factor on the annotation noise for the log-spread `spread` and its standard
+/// normal draw `z`: `exp(spread·z − spread²)`, log-normal with `E[factor²] = 1`, so the noise
+/// variance over all walkers stays the scenario's `position_noise_m²` (what
+/// [`crate::calibrate::tracks::annotation_noise_m`] estimates from the real tracks).
+pub fn noise_scale(spread: f64, z: f64) -> f64 {
+    (spread * z - spread * spread).exp()
+}
 
 impl Simulation<'_> {
     pub(super) fn draw_speed(&mut self, fi: usize) -> f64 {
@@ -107,6 +115,14 @@ impl Simulation<'_> {
         };
         self.next_id += 1;
         let t = self.time_s();
+        let spread = self.sc.timing.position_noise_spread;
+        // Drawn only with a spread, so scenes without one keep their bytes.
+        let noise_scale = if spread > 0.0 {
+            let z: f64 = StandardNormal.sample(&mut self.noise_scale_rng);
+            noise_scale(spread, z)
+        } else {
+            1.0
+        };
         self.agents.push(Agent {
             state,
             body,
@@ -115,6 +131,7 @@ impl Simulation<'_> {
             anchor_t: t,
             behaviour: Behaviour::none(),
             wander: None,
+            noise_scale,
         });
     }
 
@@ -267,5 +284,33 @@ impl Simulation<'_> {
                 self.flows[fi].pending.pop_front();
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::noise_scale;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    #[test]
+    fn the_noise_scale_keeps_the_mean_variance_and_spreads_the_walkers() {
+        assert_eq!(noise_scale(0.0, 1.7), 1.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let n = 200_000;
+        let f: Vec<f64> = (0..n)
+            .map(|_| noise_scale(0.5, StandardNormal.sample(&mut rng)))
+            .collect();
+        let mean_sq = f.iter().map(|x| x * x).sum::<f64>() / n as f64;
+        assert!((mean_sq - 1.0).abs() < 0.02, "{mean_sq}");
+        // The median walker is quieter than the mean: exp(−s²).
+        let mut s = f.clone();
+        s.sort_by(f64::total_cmp);
+        let p50 = s[n / 2];
+        assert!((p50 - (-0.25f64).exp()).abs() < 0.01, "{p50}");
+        // One walker in ten is exp(1.28·s) ≈ 1.9 times as noisy as the median one, or more.
+        let p90 = s[n * 9 / 10];
+        assert!(p90 / p50 > 1.8 && p90 / p50 < 2.0, "{}", p90 / p50);
     }
 }
