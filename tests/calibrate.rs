@@ -139,6 +139,77 @@ fn the_noise_spread_scales_each_walkers_noise_and_nothing_else() {
     assert!((rms(&spread) - 0.03).abs() < 0.012, "{}", rms(&spread));
 }
 
+/// A 10-minute counterflow street with 4 cm of annotation noise spread between walkers by
+/// `spread` (0: one level), named after a real scene so `bench calibrate` can fit it.
+fn rough_street(spread: f64) -> String {
+    let key = if spread > 0.0 {
+        format!(r#", "position_noise_spread": {spread}"#)
+    } else {
+        String::new()
+    };
+    format!(
+        r#"{{"name": "hotel", "seed": 11,
+        "bounds": {{"min": [0, 0], "max": [24, 8]}},
+        "flows": [
+          {{"origin": {{"rect": [0, 1, 1, 7]}}, "destination": {{"rect": [23, 1, 24, 7]}}, "rate_per_min": 20}},
+          {{"origin": {{"rect": [23, 1, 24, 7]}}, "destination": {{"rect": [0, 1, 1, 7]}}, "rate_per_min": 20}}],
+        "simulation": {{"duration_s": 600, "position_noise_m": 0.04{key}}}}}"#
+    )
+}
+
+#[test]
+fn calibration_finds_the_noise_spread_of_a_crowd_that_has_one_and_none_where_there_is_none() {
+    // Each "real" crowd is a simulation whose noise is known; `bench calibrate` fitted to its
+    // test part keeps one level for the crowd with one level and writes a spread for the crowd
+    // with a spread of 0.75 (it chose 0.5 of the three tried when this was written: scores
+    // 2.727 one level, 2.457 / 1.974 / 2.107 for 0.25 / 0.5 / 0.75; with one level 0.917
+    // against 1.218 / 2.187 / 3.444).
+    let dir = tempfile::tempdir().expect("tempdir");
+    let fit = |spread: f64| {
+        let sc = dir.path().join(format!("real_{spread}.json"));
+        let data = dir.path().join(format!("real_{spread}"));
+        let out = dir.path().join(format!("fit_{spread}.json"));
+        let report = dir.path().join(format!("fit_{spread}.report.json"));
+        std::fs::write(&sc, rough_street(spread)).expect("write");
+        let path = |p: &Path| p.to_str().expect("utf-8").to_string();
+        let r = bench(&["simulate", &path(&sc), "--out", &path(&data)]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let r = bench(&[
+            "calibrate",
+            "--dataset",
+            &path(&data),
+            "--scene",
+            "hotel",
+            "--out",
+            &path(&out),
+            "--rounds",
+            "1",
+            "--duration-s",
+            "600",
+            "--json",
+            &path(&report),
+        ]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("json");
+        let trials = doc["noise_spread"].as_array().expect("trials").clone();
+        let written = load_scenario(&out).unwrap_or_else(|e| panic!("{e}"));
+        (trials, written.timing.position_noise_spread)
+    };
+    let (flat, flat_spread) = fit(0.0);
+    assert_eq!(flat.len(), 4, "{flat:?}");
+    assert_eq!(flat[0]["spread"], 0.0);
+    assert_eq!(flat[0]["chosen"], true, "{flat:?}");
+    assert_eq!(flat_spread, 0.0);
+    let (rough, rough_spread) = fit(0.75);
+    let chosen: Vec<_> = rough.iter().filter(|t| t["chosen"] == true).collect();
+    assert_eq!(chosen.len(), 1, "{rough:?}");
+    assert!(rough_spread >= 0.5, "{rough:?}");
+    assert_eq!(chosen[0]["spread"].as_f64(), Some(rough_spread));
+    let score = |t: &serde_json::Value| t["score"].as_f64().expect("score");
+    assert!(score(chosen[0]) < score(&rough[0]), "{rough:?}");
+}
+
 #[test]
 fn calibrating_hotel_writes_a_valid_reproducible_scenario_that_matches_the_fit() {
     let dir = tempfile::tempdir().expect("tempdir");

@@ -51,23 +51,25 @@ pub fn with_noise_spread(mut spec: ScenarioSpec, spread: f64) -> ScenarioSpec {
     spec
 }
 
-/// Simulates `spec` with every spread of [`NOISE_SPREADS`]; returns the trials, none chosen.
+/// Simulates `spec` with every spread of [`NOISE_SPREADS`]; returns the trials, none chosen,
+/// and each simulation's crowd statistics.
 pub fn try_spreads(
     spec: &ScenarioSpec,
     real: &CrowdStats,
     path: &std::path::Path,
-) -> Result<Vec<NoiseTrial>, CalibrateError> {
-    NOISE_SPREADS
-        .iter()
-        .map(|&spread| {
-            let st = simulate_stats(&with_noise_spread(spec.clone(), spread), path)?;
-            Ok(NoiseTrial {
-                spread,
-                score: score(real, &st),
-                chosen: false,
-            })
-        })
-        .collect()
+) -> Result<(Vec<NoiseTrial>, Vec<CrowdStats>), CalibrateError> {
+    let mut trials = Vec::new();
+    let mut stats = Vec::new();
+    for &spread in &NOISE_SPREADS {
+        let st = simulate_stats(&with_noise_spread(spec.clone(), spread), path)?;
+        trials.push(NoiseTrial {
+            spread,
+            score: score(real, &st),
+            chosen: false,
+        });
+        stats.push(st);
+    }
+    Ok((trials, stats))
 }
 
 /// The trial with the smallest score, if it is below `without` (a tie keeps one level).

@@ -240,18 +240,21 @@ fn add_noise_spread(
         score: noise::score(real, &kept.stats),
         chosen: false,
     }];
-    trials.extend(noise::try_spreads(&kept.spec, real, scene.req.path)?);
-    let Some(k) = noise::best_spread(&trials[1..], trials[0].score).map(|k| k + 1) else {
+    let (tried, mut stats) = noise::try_spreads(&kept.spec, real, scene.req.path)?;
+    trials.extend(tried);
+    let Some(k) = noise::best_spread(&trials[1..], trials[0].score) else {
         trials[0].chosen = true;
         return Ok((kept, trials));
     };
-    trials[k].chosen = true;
+    trials[k + 1].chosen = true;
     let b = Behaviours {
-        noise_spread: trials[k].spread,
+        noise_spread: trials[k + 1].spread,
         ..kept.behaviours
     };
+    // The trial simulated this scenario (the description aside, which the simulation does not
+    // read), so its statistics are the written file's.
     let spec = scene.build(b, kept.factors);
-    let stats = fit::simulate_stats(&spec, scene.req.path)?;
+    let stats = stats.swap_remove(k);
     Ok((
         Kept {
             spec,

@@ -116,8 +116,10 @@ impl Simulation<'_> {
         self.next_id += 1;
         let t = self.time_s();
         let spread = self.sc.timing.position_noise_spread;
-        // Drawn only with a spread, so scenes without one keep their bytes.
-        let noise_scale = if spread > 0.0 {
+        // Drawn only with a spread, so scenes without one keep their bytes, and only for a
+        // flow's walkers (a standing group's members are written without noise), so a
+        // walker's scale does not depend on how many stand.
+        let noise_scale = if spread > 0.0 && flow.is_some() {
             let z: f64 = StandardNormal.sample(&mut self.noise_scale_rng);
             noise_scale(spread, z)
         } else {
