@@ -17,9 +17,8 @@ fn main() -> ExitCode {
             if closed_pipe {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {err}");
-            for cause in err.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+            for line in crowdbench::cli::error_lines(&err) {
+                eprintln!("{line}");
             }
             ExitCode::from(crowdbench::cli::exit_code(&err))
         }

@@ -139,16 +139,16 @@ fn the_noise_spread_scales_each_walkers_noise_and_nothing_else() {
     assert!((rms(&spread) - 0.03).abs() < 0.012, "{}", rms(&spread));
 }
 
-/// A 10-minute counterflow street with 4 cm of annotation noise spread between walkers by
-/// `spread` (0: one level), named after a real scene so `bench calibrate` can fit it.
-fn rough_street(spread: f64) -> String {
+/// A 10-minute counterflow street named `name` with 4 cm of annotation noise spread between
+/// walkers by `spread` (0: one level).
+fn rough_street(name: &str, spread: f64) -> String {
     let key = if spread > 0.0 {
         format!(r#", "position_noise_spread": {spread}"#)
     } else {
         String::new()
     };
     format!(
-        r#"{{"name": "hotel", "seed": 11,
+        r#"{{"name": "{name}", "seed": 11,
         "bounds": {{"min": [0, 0], "max": [24, 8]}},
         "flows": [
           {{"origin": {{"rect": [0, 1, 1, 7]}}, "destination": {{"rect": [23, 1, 24, 7]}}, "rate_per_min": 20}},
@@ -170,7 +170,7 @@ fn calibration_finds_the_noise_spread_of_a_crowd_that_has_one_and_none_where_the
         let data = dir.path().join(format!("real_{spread}"));
         let out = dir.path().join(format!("fit_{spread}.json"));
         let report = dir.path().join(format!("fit_{spread}.report.json"));
-        std::fs::write(&sc, rough_street(spread)).expect("write");
+        std::fs::write(&sc, rough_street("hotel", spread)).expect("write");
         let path = |p: &Path| p.to_str().expect("utf-8").to_string();
         let r = bench(&["simulate", &path(&sc), "--out", &path(&data)]);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -208,6 +208,46 @@ fn calibration_finds_the_noise_spread_of_a_crowd_that_has_one_and_none_where_the
     assert_eq!(chosen[0]["spread"].as_f64(), Some(rough_spread));
     let score = |t: &serde_json::Value| t["score"].as_f64().expect("score");
     assert!(score(chosen[0]) < score(&rough[0]), "{rough:?}");
+}
+
+#[test]
+fn a_scene_of_another_dataset_calibrates_without_a_benchmark_scene_to_pair() {
+    // `real` pairs a scenario with an ETH/UCY scene for `bench run`; a dataset of one's own
+    // has none, and its calibrated scenario leaves the key out (it used to name the scene and
+    // fail its own validation).
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = |p: &Path| p.to_str().expect("utf-8").to_string();
+    let (sc, data, out) = (
+        dir.path().join("street.json"),
+        dir.path().join("street"),
+        dir.path().join("street_fit.json"),
+    );
+    std::fs::write(&sc, rough_street("street", 0.0)).expect("write");
+    let r = bench(&["simulate", &path(&sc), "--out", &path(&data)]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = bench(&[
+        "calibrate",
+        "--dataset",
+        &path(&data),
+        "--scene",
+        "street",
+        "--out",
+        &path(&out),
+        "--rounds",
+        "1",
+        "--duration-s",
+        "60",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let written = load_scenario(&out).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(written.real, None);
+    let run = bench(&["run", &path(&out)]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&run.stderr).contains("real: missing"),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
 }
 
 #[test]

@@ -108,7 +108,10 @@ pub fn scenario_spec(
             min: [v[0], v[1]],
             max: [v[2], v[3]],
         },
-        real: Some(real.to_string()),
+        // A scene of another dataset than ETH/UCY's names no benchmark scene to run beside.
+        real: crate::scenario::REAL_SCENES
+            .contains(&real)
+            .then(|| real.to_string()),
         obstacles,
         flows,
         standing_groups: Vec::new(),

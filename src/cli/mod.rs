@@ -69,6 +69,23 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// The lines `bench` prints for an error: the error, then each cause that says something the
+/// line before did not. An error whose message already quotes its source (thiserror's
+/// `#[error("…: {0}")]` with `#[from]`) would otherwise print the same text twice, once as
+/// the error and once as its cause.
+pub fn error_lines(err: &anyhow::Error) -> Vec<String> {
+    let mut lines = vec![format!("error: {err}")];
+    let mut before = err.to_string();
+    for cause in err.chain().skip(1) {
+        let text = cause.to_string();
+        if !before.contains(&text) {
+            lines.push(format!("  caused by: {text}"));
+        }
+        before = text;
+    }
+    lines
+}
+
 /// Exit code for an error: 2 when the input was bad (a dataset, obstacle or scenario file, a
 /// usage mistake), 1 otherwise.
 pub fn exit_code(err: &anyhow::Error) -> u8 {
@@ -141,4 +158,32 @@ pub(crate) fn at_least_one(flag: &str, value: usize, what: &str) -> Result<usize
         )));
     }
     Ok(value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::error_lines;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("the scenario is invalid: {0}")]
+    struct Quoting(#[from] std::io::Error);
+
+    #[test]
+    fn a_cause_the_error_already_quotes_is_printed_once() {
+        let io = std::io::Error::other("line 3: bad field");
+        let err = anyhow::Error::from(Quoting(io)).context("calibrating hotel");
+        assert_eq!(
+            error_lines(&err),
+            [
+                "error: calibrating hotel",
+                "  caused by: the scenario is invalid: line 3: bad field"
+            ]
+        );
+        // A cause that says something new is kept.
+        let err = anyhow::Error::from(std::io::Error::other("no such file")).context("reading a");
+        assert_eq!(
+            error_lines(&err),
+            ["error: reading a", "  caused by: no such file"]
+        );
+    }
 }
