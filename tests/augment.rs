@@ -179,3 +179,81 @@ fn what_would_leak_the_held_out_scene_or_mix_time_scales_is_refused() {
     refused(&["--augment", &copy], "has the same bytes");
     refused(&["--augment", "no_such_dataset"], "no_such_dataset");
 }
+
+#[test]
+fn a_table_adds_each_crowd_to_every_split_but_the_one_it_mirrors() {
+    let dir = tempfile::tempdir().unwrap();
+    let walk = |y: f64| -> String {
+        (0..30)
+            .map(|t| format!("{}\t1\t{}\t{y}\n", t * 10, t as f64 * 0.5))
+            .collect()
+    };
+    let (mirror, other) = (dir.path().join("mirror"), dir.path().join("other"));
+    // One crowd fitted to hotel (its card's `real`), one fitted to no scene.
+    card(
+        &mirror,
+        "hotel_mirror",
+        &["m"],
+        0.4,
+        &walk(1.0),
+        Some("hotel"),
+    );
+    card(&other, "other_crowd", &["o"], 0.4, &walk(2.0), None);
+    let (runs, out) = (dir.path().join("runs"), dir.path().join("table"));
+    let s = |p: &Path| p.display().to_string();
+    let args = [
+        "table",
+        "--dataset",
+        "eth_ucy",
+        "--models",
+        "hh,cvm",
+        "--scenes",
+        "eth,hotel",
+        "--preset",
+        "quick",
+        "--runs",
+        &s(&runs),
+        "--out",
+        &s(&out),
+        "--augment",
+        &s(&mirror),
+        "--augment",
+        &s(&other),
+    ];
+    let o = bench(&root(), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // eth's runs get both crowds, hotel's only the one not fitted to hotel.
+    let eth = runs.join("eth_ucy/eth/hh_quick_with_hotel_mirror+other_crowd");
+    let hotel = runs.join("eth_ucy/hotel/hh_quick_with_other_crowd");
+    assert_eq!(
+        run_json(&eth)["augment"],
+        serde_json::json!(["hotel_mirror", "other_crowd"])
+    );
+    assert_eq!(
+        run_json(&hotel)["augment"],
+        serde_json::json!(["other_crowd"])
+    );
+    let table = |o: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(o.join("table.json")).unwrap()).unwrap()
+    };
+    let first = table(&out);
+    assert_eq!(
+        first["augment"],
+        serde_json::json!({"eth": ["hotel_mirror", "other_crowd"], "hotel": ["other_crowd"]})
+    );
+    let md = std::fs::read_to_string(out.join("table.md")).unwrap();
+    assert!(md.contains("- hotel: other_crowd\n"), "{md}");
+    // Run again, the runs are found where the first run put them, and the rows are the same.
+    let again = dir.path().join("again");
+    let mut args2 = args.to_vec();
+    let again_s = s(&again);
+    args2[12] = &again_s;
+    let o = bench(&root(), &args2);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("reused") && !stderr(&o).contains(": trained"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(table(&again)["rows"], first["rows"]);
+}

@@ -11,6 +11,8 @@ use clap::Args;
 use crate::data::Dataset;
 use crate::model::ModelName;
 use crate::model::predict::Sampling;
+use crate::pipeline::augment::table_sources;
+use crate::pipeline::job::AugmentSource;
 use crate::pipeline::progress::Progress;
 use crate::pipeline::table::{TableRequest, ordered, table};
 use crate::pipeline::{EvalSettings, estimate};
@@ -62,10 +64,21 @@ pub struct TableArgs {
     /// samples mixed (README, "Seed ensembles"). 1: one run each.
     #[arg(long, default_value_t = 1)]
     pub members: usize,
+    /// Add this dataset's train part to every learned run's training data (repeatable; a
+    /// synthetic crowd `bench simulate` wrote), checked as `bench train --augment` checks it; a
+    /// crowd fitted to a scene (its card's `real`) is left out of the runs held out for that
+    /// scene. The runs go to `<model>_<preset>_with_<names>`.
+    #[arg(long, value_name = "DATASET")]
+    pub augment: Vec<String>,
 }
 
 /// `reports/table_<dataset>_<preset>[_scenes-…][_models-…]`: named after what it holds.
-fn default_out(ds: &Dataset, a: &TableArgs, scenes: &[String]) -> PathBuf {
+fn default_out(
+    ds: &Dataset,
+    a: &TableArgs,
+    scenes: &[String],
+    augment: &[(AugmentSource, Option<String>)],
+) -> PathBuf {
     let mut name = format!("table_{}_{}", ds.card.name, a.preset.name());
     if scenes.len() < ds.scenes().len() {
         name += &format!("_scenes-{}", scenes.join("-"));
@@ -77,6 +90,10 @@ fn default_out(ds: &Dataset, a: &TableArgs, scenes: &[String]) -> PathBuf {
     }
     if a.members > 1 {
         name += &format!("_x{}", a.members);
+    }
+    if !augment.is_empty() {
+        let names: Vec<&str> = augment.iter().map(|(s, _)| s.name.as_str()).collect();
+        name += &format!("_with_{}", names.join("+"));
     }
     PathBuf::from("reports").join(name)
 }
@@ -92,10 +109,11 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         }
         None => ordered(ds.scenes()),
     };
+    let augment = table_sources(&a.augment)?;
     let out = a
         .out
         .clone()
-        .unwrap_or_else(|| default_out(&ds, &a, &scenes));
+        .unwrap_or_else(|| default_out(&ds, &a, &scenes, &augment));
     if !(1..=20).contains(&a.members) {
         return Err(super::UsageError(format!(
             "--members: found {}, expected 1 to 20 runs per learned model and scene",
@@ -126,6 +144,7 @@ pub fn run(a: TableArgs) -> anyhow::Result<ExitCode> {
         settings,
         workers: a.jobs,
         members: a.members,
+        augment,
     };
     let progress = Progress::new(true);
     progress.line(estimate::table_line(&req)?);

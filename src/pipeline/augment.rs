@@ -94,6 +94,44 @@ pub fn augmentation(
     Ok(out)
 }
 
+/// The `--augment` datasets of a table (`bench table --augment`), each with the real scene its
+/// card pairs it with (`real`, as `bench calibrate --scene S` writes it): the table leaves a
+/// dataset out of the runs held out for that scene, and adds it to every other split's. The
+/// full checks are made per run ([`augmentation`]); this reads the names and refuses a
+/// dataset that cannot be opened, or one of more than one scene.
+pub fn table_sources(
+    specs: &[String],
+) -> Result<Vec<(super::job::AugmentSource, Option<String>)>, PipelineError> {
+    specs
+        .iter()
+        .map(|spec| {
+            let ds = Dataset::open(spec).map_err(|e| refuse(spec, e.to_string()))?;
+            let scenes = ds.scenes();
+            let [only] = &scenes[..] else {
+                return Err(refuse(
+                    spec,
+                    format!(
+                        "{} has {} scenes; expected a dataset of one scene, as `bench simulate` writes",
+                        ds.card.name,
+                        scenes.len()
+                    ),
+                ));
+            };
+            let real = ds
+                .scene(only)?
+                .extra
+                .get("real")
+                .and_then(|r| r.as_str())
+                .map(str::to_string);
+            let source = super::job::AugmentSource {
+                spec: spec.clone(),
+                name: ds.card.name.clone(),
+            };
+            Ok((source, real))
+        })
+        .collect()
+}
+
 /// The card's checks: name, scenes, what it was fitted to, its sample step.
 fn check_card(
     spec: &str,

@@ -166,6 +166,7 @@ fn train_draws(
                         runs: inp.runs.to_path_buf(),
                         fresh: inp.fresh,
                         seed: None,
+                        augment: Vec::new(),
                     },
                 )
             })

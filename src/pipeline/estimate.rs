@@ -2,12 +2,12 @@
 //! 2-core development machine (README, "Measured figures"). They are estimates: a slower or
 //! busier machine takes longer; cached stages take seconds.
 
+use super::PipelineError;
 use super::cache::EvalCache;
 use super::evaluate::EvalSettings;
 use super::job::{finished_run, locate};
 use super::predictor::Predictor;
 use super::table::{TableRequest, member_job};
-use super::{During, PipelineError};
 use crate::data::{Part, WindowSet};
 use crate::eval::MetricConfig;
 use crate::model::ModelName;
@@ -143,9 +143,10 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
         // run in the canonical directory does not count as done; the split's digest is the same
         // for every model, so its recordings are read once per scene.
         let digest = if req.models.iter().any(|m| m.is_learned()) {
-            let what = || format!("estimating the table's {scene} split");
-            let train = req.dataset.load(scene, Part::Train).during(what)?;
-            let val = req.dataset.load(scene, Part::Val).during(what)?;
+            // The runs' data, the augmentation's train parts included.
+            let first = req.models.iter().copied().find(|m| m.is_learned());
+            let job = member_job(req, scene, first.unwrap_or(ModelName::Hh), 0);
+            let (train, val) = job.training_data()?;
             Some((data_digest(&train, &val), train))
         } else {
             None

@@ -14,6 +14,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
+use super::augment::{Augmentation, augmentation};
 use super::progress::Progress;
 use super::{During, PipelineError};
 use crate::data::{Dataset, Part, Recording};
@@ -51,6 +52,18 @@ pub struct TrainJob {
     /// in `<model>_<preset>_seed<S>` beside the canonical directory. `None` or the preset's own
     /// seed: the canonical run.
     pub seed: Option<u64>,
+    /// Datasets whose train parts are added to a split's training recordings (`bench table
+    /// --augment`, checked as `bench train --augment` checks them,
+    /// [`super::augment::augmentation`]); the run lives in `<model>_<preset>_with_<names>`.
+    pub augment: Vec<AugmentSource>,
+}
+
+/// A dataset added to the training data: how it was given and its card's name (which names
+/// the run's directory).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AugmentSource {
+    pub spec: String,
+    pub name: String,
 }
 
 /// How a run came to be.
@@ -172,16 +185,33 @@ impl TrainJob {
         )
     }
 
-    /// The train and val recordings.
-    fn recordings(&self) -> Result<(Vec<Recording>, Vec<Recording>), PipelineError> {
+    /// The train and val recordings, the augmentation's train parts added to the train ones.
+    pub fn training_data(&self) -> Result<(Vec<Recording>, Vec<Recording>), PipelineError> {
         let what = || format!("training {}", self.label());
         match &self.data {
-            TrainData::Split(ds) => Ok((
-                ds.load(&self.scene, Part::Train).during(what)?,
-                ds.load(&self.scene, Part::Val).during(what)?,
-            )),
+            TrainData::Split(ds) => {
+                let mut train = ds.load(&self.scene, Part::Train).during(what)?;
+                let val = ds.load(&self.scene, Part::Val).during(what)?;
+                if !self.augment.is_empty() {
+                    let specs: Vec<String> = self.augment.iter().map(|a| a.spec.clone()).collect();
+                    let aug = augmentation(ds, &self.scene, &[&train, &val], &specs)?;
+                    train.extend(aug.train);
+                }
+                Ok((train, val))
+            }
+            TrainData::Recordings { .. } if !self.augment.is_empty() => {
+                Err(PipelineError::Usage(format!(
+                    "training {}: --augment adds to a dataset's split only",
+                    self.label()
+                )))
+            }
             TrainData::Recordings { train, val, .. } => Ok((train.clone(), val.clone())),
         }
+    }
+
+    /// The card names of the added datasets (`run.json`'s `augment`).
+    fn augment_names(&self) -> Vec<String> {
+        self.augment.iter().map(|a| a.name.clone()).collect()
     }
 
     /// The preset's config for this model (at [`TrainJob::seed`] when given).
@@ -196,13 +226,17 @@ impl TrainJob {
     /// The run's directory before [`locate`] looks for a matching config in it: the canonical
     /// one, or an ensemble member's beside it.
     pub fn home(&self) -> PathBuf {
-        let canonical = run_dir(
+        let canonical = Augmentation {
+            names: self.augment_names(),
+            train: Vec::new(),
+        }
+        .dir(run_dir(
             &self.runs,
             self.dataset_name(),
             &self.scene,
             self.model,
             self.preset,
-        );
+        ));
         match self.member_seed() {
             Some(seed) => member_dir(&canonical, seed),
             None => canonical,
@@ -219,7 +253,7 @@ impl TrainJob {
     /// digest is part of the run's identity). Nothing is written.
     pub fn plan(&self) -> Result<Plan, PipelineError> {
         let cfg = self.config()?;
-        let (train_recs, val_recs) = self.recordings()?;
+        let (train_recs, val_recs) = self.training_data()?;
         let digest = data_digest(&train_recs, &val_recs);
         let dir = locate(&self.home(), &cfg, &digest);
         let finished = if self.fresh {
@@ -278,7 +312,7 @@ impl TrainJob {
             scene: self.scene.clone(),
             // Pipelines run their jobs side by side already.
             threads: 1,
-            augment: Vec::new(),
+            augment: self.augment_names(),
         };
         let t0 = Instant::now();
         let outcome = train(&cfg, &train_recs, &val_recs, &dir, &opts).during(what)?;

@@ -267,6 +267,7 @@ pub fn stress(
             runs: req.runs.clone(),
             fresh: req.fresh,
             seed: None,
+            augment: Vec::new(),
         })
         .collect();
     progress.line(format!(

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use super::cache::EvalCache;
-use super::job::{TrainData, TrainJob, TrainedRun, summary_line};
+use super::job::{AugmentSource, TrainData, TrainJob, TrainedRun, summary_line};
 use super::progress::Progress;
 use super::{EvalSettings, PipelineError, Predictor, evaluate};
 use crate::data::{Dataset, Part, WindowSet};
@@ -31,6 +31,21 @@ pub struct TableRequest {
     /// Runs per learned model and scene: 1, or a seed ensemble of K (the preset's seed and the
     /// K − 1 after it), scored as one row `<model>_xK`.
     pub members: usize,
+    /// Datasets whose train parts are added to every learned run's training data, each with
+    /// the real scene its card pairs it with (`real`): on that scene's split it is left out,
+    /// since a crowd fitted to the held-out scene would put its data into training.
+    pub augment: Vec<(AugmentSource, Option<String>)>,
+}
+
+impl TableRequest {
+    /// The datasets added to `scene`'s training runs (those not fitted to `scene`).
+    pub fn augment_for(&self, scene: &str) -> Vec<AugmentSource> {
+        self.augment
+            .iter()
+            .filter(|(_, real)| real.as_deref() != Some(scene))
+            .map(|(a, _)| a.clone())
+            .collect()
+    }
 }
 
 /// The seed of member `k` of a learned model's ensemble: `None` (the preset's, the canonical
@@ -51,6 +66,7 @@ pub fn member_job(req: &TableRequest, scene: &str, model: ModelName, k: usize) -
         runs: req.runs.clone(),
         fresh: false,
         seed: member_seed(req.preset, model, k),
+        augment: req.augment_for(scene),
     }
 }
 
@@ -242,6 +258,18 @@ pub fn table(req: &TableRequest, progress: &Progress) -> Result<TableReport, Pip
         timing,
         jobs_side_by_side: workers,
         wall_s: started.elapsed().as_secs_f64(),
+        // Every scene's list (empty where each dataset was fitted to it), when any was given.
+        augment: req
+            .scenes
+            .iter()
+            .filter(|_| !req.augment.is_empty() && req.models.iter().any(|m| m.is_learned()))
+            .map(|s| {
+                (
+                    s.clone(),
+                    req.augment_for(s).into_iter().map(|a| a.name).collect(),
+                )
+            })
+            .collect(),
         rows,
     })
 }

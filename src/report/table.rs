@@ -56,6 +56,10 @@ pub struct TableReport {
     pub timing: Vec<JobTiming>,
     pub jobs_side_by_side: usize,
     pub wall_s: f64,
+    /// Per scene, the datasets whose train parts were added to its learned runs' training data
+    /// (`bench table --augment`; absent when none).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub augment: BTreeMap<String, Vec<String>>,
     pub rows: Vec<ScoreRow>,
 }
 
@@ -129,6 +133,17 @@ impl TableReport {
         out += "ADE/FDE in metres. Each scene's column scores the test part of that scene's leave-one-scene-out split:\n\n";
         for t in &self.test_sets {
             out += &format!("- {t}\n");
+        }
+        if !self.augment.is_empty() {
+            out += "\nThe learned rows were trained on each split's train part plus the train parts of (`bench table --augment`; a crowd fitted to the held-out scene is left out of that scene's runs):\n\n";
+            for (scene, names) in &self.augment {
+                let added = if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                };
+                out += &format!("- {scene}: {added}\n");
+            }
         }
         type Pick = fn(&ScoreRow) -> (Option<f64>, Option<f64>);
         let samples = self.sampling["settings"]["samples"].as_u64().unwrap_or(0);

@@ -51,6 +51,7 @@ pub(super) fn train_stage(
                     runs: req.runs.clone(),
                     fresh: req.fresh,
                     seed: None,
+                    augment: Vec::new(),
                 },
             )
         })
