@@ -69,18 +69,22 @@ fn annotation_noise_moves_only_walkers_written_positions() {
     );
 }
 
-/// Walkers crossing a street at 40 a minute for 60 s, with 3 cm of annotation noise spread
-/// between walkers by `spread` (`None`: the key left out).
-fn crossing(spread: Option<f64>) -> crowdbench::sim::SimOutput {
-    let key = spread.map_or(String::new(), |s| {
-        format!(r#", "position_noise_spread": {s}"#)
-    });
+/// Walkers crossing a street at 40 a minute for 60 s, with `noise` m of annotation noise
+/// (0: the key left out) spread between walkers by `spread` (`None`: the key left out).
+fn crossing(noise: f64, spread: Option<f64>) -> crowdbench::sim::SimOutput {
+    let mut keys = String::new();
+    if noise > 0.0 {
+        keys += &format!(r#", "position_noise_m": {noise}"#);
+    }
+    if let Some(s) = spread {
+        keys += &format!(r#", "position_noise_spread": {s}"#);
+    }
     let text = format!(
         r#"{{"name": "spread", "seed": 5,
         "bounds": {{"min": [0, 0], "max": [20, 6]}},
         "flows": [{{"origin": {{"rect": [0, 0.5, 1, 5.5]}}, "destination": {{"rect": [19, 0, 20, 6]}},
                    "rate_per_min": 40, "speed": {{"mean_m_s": 1.3, "std_m_s": 0}}}}],
-        "simulation": {{"duration_s": 60, "position_noise_m": 0.03{key}}}}}"#
+        "simulation": {{"duration_s": 60{keys}}}}}"#
     );
     let sc =
         parse_scenario(Path::new("spread.json"), text.as_bytes()).unwrap_or_else(|e| panic!("{e}"));
@@ -110,25 +114,19 @@ fn per_walker_noise(
 #[test]
 fn the_noise_spread_scales_each_walkers_noise_and_nothing_else() {
     // The key at 0 is the key left out, to the byte.
-    let plain = crossing(None);
-    assert_eq!(crossing(Some(0.0)).recording.rows, plain.recording.rows);
-    let clean = {
-        let text = r#"{"name": "spread", "seed": 5,
-            "bounds": {"min": [0, 0], "max": [20, 6]},
-            "flows": [{"origin": {"rect": [0, 0.5, 1, 5.5]}, "destination": {"rect": [19, 0, 20, 6]},
-                       "rate_per_min": 40, "speed": {"mean_m_s": 1.3, "std_m_s": 0}}],
-            "simulation": {"duration_s": 60}}"#;
-        let sc = parse_scenario(Path::new("spread.json"), text.as_bytes())
-            .unwrap_or_else(|e| panic!("{e}"));
-        simulate(&sc, &mut |_, _| {}).unwrap_or_else(|e| panic!("{e}"))
-    };
+    let plain = crossing(0.03, None);
+    assert_eq!(
+        crossing(0.03, Some(0.0)).recording.rows,
+        plain.recording.rows
+    );
+    let clean = crossing(0.0, None);
     let cv = |v: &[f64]| {
         let m = v.iter().sum::<f64>() / v.len() as f64;
         (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt() / m
     };
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     let one = per_walker_noise(&clean, &plain);
-    let spread = per_walker_noise(&clean, &crossing(Some(0.75)));
+    let spread = per_walker_noise(&clean, &crossing(0.03, Some(0.75)));
     assert!(one.len() >= 20, "{} walkers", one.len());
     // One level: every walker's RMS offset is the 3 cm, up to its samples' chance (about
     // 1/sqrt(2n) ≈ 0.1 of it); spread at 0.75, the walkers differ by far more, and the RMS over
@@ -157,6 +155,42 @@ fn rough_street(name: &str, spread: f64) -> String {
     )
 }
 
+/// `rough_street(name, spread)` simulated in `dir`, then `bench calibrate` fitted to it (one
+/// round, `duration_s` simulated) with `extra` arguments; returns the written scenario's path.
+fn calibrate_street(
+    dir: &Path,
+    name: &str,
+    spread: f64,
+    duration_s: &str,
+    extra: &[&str],
+) -> std::path::PathBuf {
+    let path = |p: &Path| p.to_str().expect("utf-8").to_string();
+    let sc = dir.join(format!("{name}_{spread}.json"));
+    let data = dir.join(format!("{name}_{spread}"));
+    let out = dir.join(format!("{name}_{spread}_fit.json"));
+    std::fs::write(&sc, rough_street(name, spread)).expect("write");
+    let r = bench(&["simulate", &path(&sc), "--out", &path(&data)]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (data, out_s) = (path(&data), path(&out));
+    let mut args = vec![
+        "calibrate",
+        "--dataset",
+        &data,
+        "--scene",
+        name,
+        "--out",
+        &out_s,
+        "--rounds",
+        "1",
+        "--duration-s",
+        duration_s,
+    ];
+    args.extend_from_slice(extra);
+    let r = bench(&args);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    out
+}
+
 #[test]
 fn calibration_finds_the_noise_spread_of_a_crowd_that_has_one_and_none_where_there_is_none() {
     // Each "real" crowd is a simulation whose noise is known; `bench calibrate` fitted to its
@@ -166,30 +200,9 @@ fn calibration_finds_the_noise_spread_of_a_crowd_that_has_one_and_none_where_the
     // against 1.218 / 2.187 / 3.444).
     let dir = tempfile::tempdir().expect("tempdir");
     let fit = |spread: f64| {
-        let sc = dir.path().join(format!("real_{spread}.json"));
-        let data = dir.path().join(format!("real_{spread}"));
-        let out = dir.path().join(format!("fit_{spread}.json"));
         let report = dir.path().join(format!("fit_{spread}.report.json"));
-        std::fs::write(&sc, rough_street("hotel", spread)).expect("write");
-        let path = |p: &Path| p.to_str().expect("utf-8").to_string();
-        let r = bench(&["simulate", &path(&sc), "--out", &path(&data)]);
-        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-        let r = bench(&[
-            "calibrate",
-            "--dataset",
-            &path(&data),
-            "--scene",
-            "hotel",
-            "--out",
-            &path(&out),
-            "--rounds",
-            "1",
-            "--duration-s",
-            "600",
-            "--json",
-            &path(&report),
-        ]);
-        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let report_s = report.to_str().expect("utf-8");
+        let out = calibrate_street(dir.path(), "hotel", spread, "600", &["--json", report_s]);
         let doc: serde_json::Value =
             serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("json");
         let trials = doc["noise_spread"].as_array().expect("trials").clone();
@@ -216,32 +229,11 @@ fn a_scene_of_another_dataset_calibrates_without_a_benchmark_scene_to_pair() {
     // has none, and its calibrated scenario leaves the key out (it used to name the scene and
     // fail its own validation).
     let dir = tempfile::tempdir().expect("tempdir");
-    let path = |p: &Path| p.to_str().expect("utf-8").to_string();
-    let (sc, data, out) = (
-        dir.path().join("street.json"),
-        dir.path().join("street"),
-        dir.path().join("street_fit.json"),
-    );
-    std::fs::write(&sc, rough_street("street", 0.0)).expect("write");
-    let r = bench(&["simulate", &path(&sc), "--out", &path(&data)]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    let r = bench(&[
-        "calibrate",
-        "--dataset",
-        &path(&data),
-        "--scene",
-        "street",
-        "--out",
-        &path(&out),
-        "--rounds",
-        "1",
-        "--duration-s",
-        "60",
-    ]);
-    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let out = calibrate_street(dir.path(), "street", 0.0, "60", &[]);
+    let out_s = out.to_str().expect("utf-8");
     let written = load_scenario(&out).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(written.real, None);
-    let run = bench(&["run", &path(&out)]);
+    let run = bench(&["run", out_s]);
     assert_eq!(run.status.code(), Some(2));
     assert!(
         String::from_utf8_lossy(&run.stderr).contains("real: missing"),

@@ -34,14 +34,30 @@ fn refuse(spec: &str, why: String) -> PipelineError {
 }
 
 impl Augmentation {
-    /// Where a run with it goes by default: `<canonical>_with_<a>+<b>` beside the run on the
-    /// split alone, so it never takes (or is taken for) that run's place.
+    /// Where a run with it goes by default ([`augmented_dir`]).
     pub fn dir(&self, canonical: PathBuf) -> PathBuf {
-        if self.names.is_empty() {
-            return canonical;
-        }
-        super::draws::beside(&canonical, &format!("_with_{}", self.names.join("+")))
+        augmented_dir(canonical, &self.names)
     }
+}
+
+/// `<canonical>_with_<a>+<b>` for a run whose training data adds the datasets named `names`,
+/// beside the run on the split alone, so it never takes (or is taken for) that run's place.
+pub fn augmented_dir(canonical: PathBuf, names: &[String]) -> PathBuf {
+    if names.is_empty() {
+        return canonical;
+    }
+    super::draws::beside(&canonical, &format!("_with_{}", names.join("+")))
+}
+
+/// The real scene a dataset's only scene was fitted to (its card's `real`, as `bench calibrate
+/// --scene S` writes it).
+fn fitted_to(ds: &Dataset, scene: &str) -> Result<Option<String>, PipelineError> {
+    Ok(ds
+        .scene(scene)?
+        .extra
+        .get("real")
+        .and_then(|r| r.as_str())
+        .map(str::to_string))
 }
 
 /// Opens and checks the `--augment` datasets `specs` (names under datasets/ or directories)
@@ -117,12 +133,7 @@ pub fn table_sources(
                     ),
                 ));
             };
-            let real = ds
-                .scene(only)?
-                .extra
-                .get("real")
-                .and_then(|r| r.as_str())
-                .map(str::to_string);
+            let real = fitted_to(&ds, only)?;
             let source = super::job::AugmentSource {
                 spec: spec.clone(),
                 name: ds.card.name.clone(),
@@ -179,8 +190,7 @@ fn check_card(
             ),
         ));
     }
-    let card = ds.scene(&scenes[0])?;
-    if card.extra.get("real").and_then(|r| r.as_str()) == Some(scene) {
+    if fitted_to(ds, &scenes[0])?.as_deref() == Some(scene) {
         return Err(refuse(
             spec,
             format!(

@@ -142,11 +142,10 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
         // A run is found by its config and data (as `TrainJob::plan` does), so an old-config
         // run in the canonical directory does not count as done; the split's digest is the same
         // for every model, so its recordings are read once per scene.
-        let digest = if req.models.iter().any(|m| m.is_learned()) {
+        let learned = req.models.iter().copied().find(|m| m.is_learned());
+        let digest = if let Some(model) = learned {
             // The runs' data, the augmentation's train parts included.
-            let first = req.models.iter().copied().find(|m| m.is_learned());
-            let job = member_job(req, scene, first.unwrap_or(ModelName::Hh), 0);
-            let (train, val) = job.training_data()?;
+            let (train, val) = member_job(req, scene, model, 0).training_data()?;
             Some((data_digest(&train, &val), train))
         } else {
             None

@@ -14,7 +14,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use super::augment::{Augmentation, augmentation};
+use super::augment::{augmentation, augmented_dir};
 use super::progress::Progress;
 use super::{During, PipelineError};
 use crate::data::{Dataset, Part, Recording};
@@ -226,17 +226,16 @@ impl TrainJob {
     /// The run's directory before [`locate`] looks for a matching config in it: the canonical
     /// one, or an ensemble member's beside it.
     pub fn home(&self) -> PathBuf {
-        let canonical = Augmentation {
-            names: self.augment_names(),
-            train: Vec::new(),
-        }
-        .dir(run_dir(
-            &self.runs,
-            self.dataset_name(),
-            &self.scene,
-            self.model,
-            self.preset,
-        ));
+        let canonical = augmented_dir(
+            run_dir(
+                &self.runs,
+                self.dataset_name(),
+                &self.scene,
+                self.model,
+                self.preset,
+            ),
+            &self.augment_names(),
+        );
         match self.member_seed() {
             Some(seed) => member_dir(&canonical, seed),
             None => canonical,

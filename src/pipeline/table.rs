@@ -234,6 +234,20 @@ pub fn table(req: &TableRequest, progress: &Progress) -> Result<TableReport, Pip
             train_configs.insert(m.name().to_string(), TrainConfig::preset(req.preset, m)?);
         }
     }
+    // Every scene's list (empty where each dataset was fitted to it), when any was given.
+    let augment = if !req.augment.is_empty() && req.models.iter().any(|m| m.is_learned()) {
+        req.scenes
+            .iter()
+            .map(|s| {
+                (
+                    s.clone(),
+                    req.augment_for(s).into_iter().map(|a| a.name).collect(),
+                )
+            })
+            .collect()
+    } else {
+        BTreeMap::new()
+    };
     Ok(TableReport {
         crowdbench_version: crate::VERSION.to_string(),
         protocol: metric_rules(&cfg, req.dataset.card.format.dt_s),
@@ -258,18 +272,7 @@ pub fn table(req: &TableRequest, progress: &Progress) -> Result<TableReport, Pip
         timing,
         jobs_side_by_side: workers,
         wall_s: started.elapsed().as_secs_f64(),
-        // Every scene's list (empty where each dataset was fitted to it), when any was given.
-        augment: req
-            .scenes
-            .iter()
-            .filter(|_| !req.augment.is_empty() && req.models.iter().any(|m| m.is_learned()))
-            .map(|s| {
-                (
-                    s.clone(),
-                    req.augment_for(s).into_iter().map(|a| a.name).collect(),
-                )
-            })
-            .collect(),
+        augment,
         rows,
     })
 }
