@@ -1,6 +1,7 @@
 //! Arrival waves (`arrival_waves`): every flow's rate rises and falls together, the mean rate is
-//! kept, the count of people in view varies more, and a spread of 0 simulates exactly as
-//! without the key.
+//! kept, the count of people in view varies more, and a spread of 0 (or on/off waves on all the
+//! time) simulates exactly as without the key. On/off waves leave the view empty between
+//! crowds.
 
 use std::path::Path;
 
@@ -110,6 +111,80 @@ fn no_spread_is_steady_rates_and_waves_are_deterministic() {
     let b = run(w);
     assert_eq!(b.recording.rows, run(w).recording.rows);
     assert_ne!(b.recording.rows, absent.recording.rows);
+}
+
+/// The share of the recording's frames (every 0.4 s over the 40 minutes) with nobody in view.
+fn empty_share(o: &SimOutput) -> f64 {
+    let frames: std::collections::BTreeSet<i64> =
+        o.recording.rows.iter().map(|r| r.frame).collect();
+    1.0 - frames.len() as f64 / 6000.0
+}
+
+#[test]
+fn on_off_waves_keep_the_rate_and_empty_the_view_between_crowds() {
+    let steady = run("");
+    let waves = run(r#", "arrival_waves": {"on_share": 0.4, "tau_s": 30}"#);
+    let (es, ew) = (empty_share(&steady), empty_share(&waves));
+    let r = arrivals_correlation(&waves);
+    println!(
+        "spawned {} vs {}; empty frames {es:.3} vs {ew:.3}; flows' arrivals per minute \
+         correlated {r:.2}",
+        steady.stats.spawned, waves.stats.spawned
+    );
+    // 800 arrivals expected either way. The on/off clock's relative spread over T is
+    // √(2τ(1 − p)/(p·T)) ≈ 19 % at p 0.4, τ 30 s, T 2400 s: the band is ±2σ.
+    assert!(
+        (496..=1104).contains(&waves.stats.spawned),
+        "{:?}",
+        waves.stats
+    );
+    assert_eq!(waves.stats.stuck, 0, "{:?}", waves.stats);
+    // 20 arrivals a minute crossing in about 23 s: the steady square is never empty for long.
+    // Lulls last τ/p = 75 s on average, 60 % of the time off.
+    assert!(es < 0.02, "{es}");
+    assert!(ew > 0.25, "{ew}");
+    assert!(r > 0.5, "{r}");
+}
+
+/// on_share 1 is validated to no waves (the same rows as without the key); on/off waves give
+/// the same rows on every run.
+#[test]
+fn always_on_is_steady_rates_and_on_off_waves_are_deterministic() {
+    let absent = run("");
+    let on = run(r#", "arrival_waves": {"on_share": 1}"#);
+    assert_eq!(absent.recording.rows, on.recording.rows);
+    let w = r#", "arrival_waves": {"on_share": 0.5}"#;
+    let b = run(w);
+    assert_eq!(b.recording.rows, run(w).recording.rows);
+    assert_ne!(b.recording.rows, absent.recording.rows);
+}
+
+#[test]
+fn waves_take_one_shape() {
+    let err = |waves: &str| {
+        parse_scenario(Path::new("square.json"), square(waves).as_bytes())
+            .unwrap_err()
+            .to_string()
+    };
+    let both = err(r#", "arrival_waves": {"sd": 0.5, "on_share": 0.5}"#);
+    assert!(
+        both.contains("arrival_waves.on_share")
+            && both.contains("0.5 beside sd 0.5")
+            && both.contains("not both"),
+        "{both}"
+    );
+    let neither = err(r#", "arrival_waves": {"tau_s": 10}"#);
+    assert!(
+        neither.contains("arrival_waves") && neither.contains("no sd and no on_share"),
+        "{neither}"
+    );
+    let low = err(r#", "arrival_waves": {"on_share": 0.05}"#);
+    assert!(
+        low.contains("arrival_waves.on_share")
+            && low.contains("0.05")
+            && low.contains("0.1 ≤ share ≤ 1"),
+        "{low}"
+    );
 }
 
 #[test]

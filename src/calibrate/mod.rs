@@ -153,6 +153,8 @@ pub struct Calibration {
     /// The arrival waves tried last, the written one marked (empty: the fitted scene's count
     /// of people already varied as much as the real one) ([`waves`]).
     pub waves: Vec<waves::WaveTrial>,
+    /// The mean score of steady rates the waves were compared with (`None`: not tried).
+    pub waves_steady_score: Option<f64>,
     /// The spreads of the annotation noise between walkers tried last, the first one level
     /// for all (spread 0, the scenario as the waves left it), the written one marked (empty:
     /// the scene has no noise) ([`noise`]).

@@ -11,6 +11,7 @@ use super::{
 use crate::data::Recording;
 use crate::data::stats::{CrowdStats, crowd_stats};
 use crate::geometry::ObstacleSpec;
+use crate::scenario::WaveShape;
 use crate::scenario::spec::ScenarioSpec;
 
 /// What to calibrate and how.
@@ -56,7 +57,8 @@ struct Scene<'a> {
 struct Behaviours {
     avoidance: Avoidance,
     drift: wander::Drift,
-    waves_sd: f64,
+    /// Arrival waves (`None`: steady rates).
+    waves: Option<WaveShape>,
     /// Log-spread of the walkers' annotation noise scales (0: one level).
     noise_spread: f64,
 }
@@ -78,7 +80,7 @@ impl Scene<'_> {
             &self.real,
             factors,
             b.avoidance,
-            (b.drift, b.waves_sd, b.noise_spread),
+            (b.drift, b.waves, b.noise_spread),
         );
         let mut s = spec::scenario_spec(
             self.req.name,
@@ -92,7 +94,7 @@ impl Scene<'_> {
         if let Some(d) = self.req.duration_s {
             s.simulation.duration_s = Some(d);
         }
-        let s = waves::with_waves(wander::with_wander(s, b.drift), b.waves_sd);
+        let s = waves::with_waves(wander::with_wander(s, b.drift), b.waves);
         noise::with_noise_spread(s, b.noise_spread)
     }
 
@@ -131,7 +133,7 @@ fn fit_avoidances(scene: &Scene) -> Result<(Kept, f64, Vec<AvoidanceTrial>), Cal
         let b = Behaviours {
             avoidance,
             drift: wander::Drift::NONE,
-            waves_sd: 0.0,
+            waves: None,
             noise_spread: 0.0,
         };
         let fitted = scene.fit(b, [1.0; 4])?;
@@ -187,18 +189,18 @@ fn add_drift(
 /// real one; the closest spread, if closer than steady rates, is written refitted or at the
 /// kept factors, whichever scores lower. The drift's band rule is not checked again: the
 /// waves' score holds the band medians' W1 (the motion miss), and the drift stays as chosen.
-fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, Vec<waves::WaveTrial>), CalibrateError> {
+fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, WavesTried), CalibrateError> {
     let real = scene.real_stats;
     if targets_of(&steady.stats).people_dispersion >= scene.real.people_dispersion {
-        return Ok((steady, Vec::new()));
+        return Ok((steady, (Vec::new(), None)));
     }
-    let without = waves::score(real, &steady.stats);
+    let without = waves::mean_score(&steady.spec, &steady.stats, real, scene.req.path)?;
     let (mut trials, mut stats) = waves::try_waves(&steady.spec, real, scene.req.path)?;
     let Some(k) = waves::best_waves(&trials, without) else {
-        return Ok((steady, trials));
+        return Ok((steady, (trials, Some(without))));
     };
     let b = Behaviours {
-        waves_sd: trials[k].sd,
+        waves: Some(waves::WAVES[k]),
         ..steady.behaviours
     };
     let refit = scene.fit(b, steady.factors)?;
@@ -207,9 +209,10 @@ fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, Vec<waves::WaveTrial>
     trials[k].chosen = true;
     // The refit's first round simulates the trial's scenario itself (the same factors), so the
     // trial is written when its refit does not come closer: a single run's count varies by
-    // chance, and the fit picks its round by the mean figures only.
-    if refit_score < trials[k].score {
-        return Ok((kept(refit, b), trials));
+    // chance, and the fit picks its round by the mean figures only. Both are one run at the
+    // scenario's seed, so the refit is compared with the trial's run at that seed.
+    if refit_score < trials[k].first_score {
+        return Ok((kept(refit, b), (trials, Some(without))));
     }
     let first = refit.rounds[..1].to_vec();
     Ok((
@@ -220,9 +223,12 @@ fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, Vec<waves::WaveTrial>
             factors: steady.factors,
             behaviours: b,
         },
-        trials,
+        (trials, Some(without)),
     ))
 }
+
+/// The waves tried and the mean score of steady rates they were compared with.
+type WavesTried = (Vec<waves::WaveTrial>, Option<f64>);
 
 /// The annotation noise's spread between walkers ([`noise`]), tried if the scene has noise;
 /// the closest spread, if closer than one level for all, is written. The motion does not
@@ -287,7 +293,7 @@ pub fn calibrate(
     };
     let (straight, motion, avoidance) = fit_avoidances(&scene)?;
     let (drifted, wander) = add_drift(&scene, straight, motion)?;
-    let (waved, waves) = add_waves(&scene, drifted)?;
+    let (waved, (waves, waves_steady_score)) = add_waves(&scene, drifted)?;
     let (written, noise) = add_noise_spread(&scene, waved)?;
     let real = scene.real;
     Ok(Calibration {
@@ -299,6 +305,7 @@ pub fn calibrate(
         avoidance,
         wander,
         waves,
+        waves_steady_score,
         noise,
     })
 }

@@ -10,7 +10,7 @@ use anyhow::Context;
 use clap::Args;
 use serde_json::json;
 
-use crate::calibrate::{CalibrateRequest, Calibration, calibrate};
+use crate::calibrate::{CalibrateRequest, Calibration, calibrate, waves};
 use crate::data::Dataset;
 use crate::data::stats::{StatsPart, load_stats_input};
 use crate::geometry::ObstacleFile;
@@ -165,28 +165,32 @@ fn choices(c: &Calibration) -> String {
     if !c.wander.iter().any(|w| w.chosen) {
         s.push_str("  none written: no eligible drift came closer than walking straight (after its refit)\n");
     }
-    s.push_str("\narrival waves (one simulation each at the fitted factors; score: motion miss + people per frame W1/σ; the closest refitted):\n");
+    s.push_str(&format!("\narrival waves ({} simulations each at the fitted factors, seeds from the scenario's; score: their mean motion miss + people per frame W1/σ; the closest refitted at the scenario's seed):\n", waves::WAVE_SEEDS));
     if c.waves.is_empty() {
         s.push_str("  not tried: the fitted crowd's people per frame vary at least as much as the real ones\n");
     }
-    for w in &c.waves {
+    if let Some(steady) = c.waves_steady_score {
+        s.push_str(&format!("  steady rates: score {steady:.3}\n"));
+    }
+    for (k, w) in c.waves.iter().enumerate() {
         s.push_str(&format!(
-            "  sd {}: score {:.3}, people per frame variance / mean {:.2}{}{}\n",
-            w.sd,
+            "  {}: score {:.3} ({:.3} at the scenario's seed), people per frame variance / mean {:.2}{}{}\n",
+            waves::describe(waves::WAVES[k]),
             w.score,
+            w.first_score,
             w.dispersion,
             w.refit_score
                 .map(|m| format!(", refitted {m:.3}"))
                 .unwrap_or_default(),
             match (w.chosen, w.refit_score) {
-                (true, Some(r)) if r < w.score => "  (written, refitted)",
+                (true, Some(r)) if r < w.first_score => "  (written, refitted)",
                 (true, _) => "  (written at the factors fitted without waves)",
                 _ => "",
             }
         ));
     }
     if !c.waves.is_empty() && !c.waves.iter().any(|w| w.chosen) {
-        s.push_str("  none written: no spread came closer than steady rates\n");
+        s.push_str("  none written: no waves came closer than steady rates\n");
     }
     s.push_str(&noise_spreads(c));
     s
@@ -358,6 +362,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
             "avoidance": c.avoidance,
             "wander": c.wander,
             "waves": c.waves,
+            "waves_steady_score": c.waves_steady_score,
             "noise_spread": c.noise,
             "real": c.real,
             "real_stats": c.real_stats.stats,

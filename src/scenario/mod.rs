@@ -148,11 +148,21 @@ pub struct Bursts {
 }
 
 /// Scene-wide waves of arrivals, validated (see `spec::ArrivalWavesSpec`); only present with
-/// `sd > 0`.
+/// `sd > 0` or an `on_share` below 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArrivalWaves {
-    pub sd: f64,
+    pub shape: WaveShape,
     pub tau_s: f64,
+}
+
+/// How the arrival rates' common factor varies ([`crate::sim::waves`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WaveShape {
+    /// `exp(sd·x − sd²/2)`, `x` an Ornstein–Uhlenbeck process.
+    LogNormal { sd: f64 },
+    /// `1/on_share` while on, 0 while off: a two-state Markov process on a share `on_share` of
+    /// the time.
+    OnOff { on_share: f64 },
 }
 
 /// People standing still around a point.

@@ -149,16 +149,26 @@ pub struct BurstSpec {
 }
 
 /// Waves of arrivals shared by every flow (a tram stopping, a lecture ending, traffic lights
-/// changing): all arrival rates are multiplied by exp(sd·x(t) − sd²/2), x a stationary
-/// Ornstein–Uhlenbeck process of unit spread and correlation time `tau_s`, so the mean rates
+/// changing): all arrival rates are multiplied by one factor m(t) of mean 1, so the mean rates
 /// stay the flows' and the count of people in view varies more, over the whole view at once
-/// (unlike a flow's `bursts`, which bring people along one route together). Every arrival,
-/// bursts' included, runs on the clock t' = ∫ exp(sd·x − sd²/2) dt.
+/// (unlike a flow's `bursts`, which bring people along one route together). Give one of two
+/// shapes: `sd`, log-normal waves, m = exp(sd·x(t) − sd²/2) with x a stationary
+/// Ornstein–Uhlenbeck process of unit spread and correlation time `tau_s`; or `on_share`,
+/// on/off waves, m = 1/on_share while on and 0 while off, switching as a two-state Markov
+/// process that is on for that share of the time and whose correlation time is `tau_s` (lulls
+/// with nobody arriving, then arrivals at a steady, higher rate). Every arrival, bursts'
+/// included, runs on the clock t' = ∫ m dt.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ArrivalWavesSpec {
-    /// Spread of the log arrival rate, 0 ≤ sd ≤ 2 (0: steady rates).
-    pub sd: f64,
+    /// Log-normal waves: spread of the log arrival rate, 0 ≤ sd ≤ 2 (0: steady rates). Not
+    /// with `on_share`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sd: Option<f64>,
+    /// On/off waves: the share of the time arrivals are on, 0.1 ≤ share ≤ 1 (1: steady rates).
+    /// Not with `sd`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub on_share: Option<f64>,
     /// Correlation time of the waves, s, 1 ≤ τ ≤ 600 (default 10).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tau_s: Option<f64>,

@@ -12,7 +12,6 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 use rapier2d::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyHandle, Vector as RVec};
 
 use super::dwell::{Action, Behaviour};
@@ -206,8 +205,8 @@ impl<'a> Simulation<'a> {
             rows: Vec::new(),
         };
         if let Some(w) = sc.arrival_waves {
-            let z0 = StandardNormal.sample(&mut sim.waves_rng);
-            sim.waves = Some(WaveClock::new(sc.timing.dt_s, w.tau_s, w.sd, z0));
+            let dt = sc.timing.dt_s;
+            sim.waves = Some(WaveClock::new(dt, w.tau_s, w.shape, &mut sim.waves_rng));
         }
         for (f, st) in sc.flows.iter().zip(&sim.flows) {
             // A flow is unreachable when no point of its origin leads to its destination. The
@@ -373,7 +372,7 @@ impl<'a> Simulation<'a> {
             }
         }
         if let Some(w) = &mut self.waves {
-            w.advance(StandardNormal.sample(&mut self.waves_rng));
+            w.advance(&mut self.waves_rng);
         }
         self.arrivals();
         Ok(())

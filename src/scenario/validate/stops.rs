@@ -5,7 +5,7 @@ use super::ctx::{Ctx, region};
 use crate::error::num;
 use crate::geometry::Obstacle;
 use crate::scenario::spec::{ArrivalWavesSpec, BurstSpec, DwellSpec, PauseSpec, RegionSpec};
-use crate::scenario::{ArrivalWaves, Bursts, Dwell, Pauses, Rect};
+use crate::scenario::{ArrivalWaves, Bursts, Dwell, Pauses, Rect, WaveShape};
 
 /// `[min, max]` durations in seconds with 0 < min ≤ max ≤ 3600.
 fn durations(c: &mut Ctx, at: &str, d: [f64; 2]) -> bool {
@@ -130,17 +130,50 @@ pub(super) fn bursts(c: &mut Ctx, at: &str, b: &BurstSpec) -> Option<Bursts> {
     })
 }
 
-/// Validates the scene's `arrival_waves`; `None` for a spread of 0 (steady rates, the same run
-/// as without the key).
+/// Validates the scene's `arrival_waves`; `None` for a spread of 0 or an on-share of 1 (steady
+/// rates, the same run as without the key).
 pub(super) fn arrival_waves(c: &mut Ctx, at: &str, w: &ArrivalWavesSpec) -> Option<ArrivalWaves> {
-    let in_range = |x: f64| (0.0..=2.0).contains(&x);
-    let sd = c.num(
-        &format!("{at}.sd"),
-        Some(w.sd),
-        0.0,
-        in_range,
-        "the spread of the log arrival rate, 0 ≤ sd ≤ 2",
-    );
+    let shape = match (w.sd, w.on_share) {
+        (Some(sd), Some(share)) => {
+            c.push(
+                format!("{at}.on_share"),
+                format!("{} beside sd {}", num(share), num(sd)),
+                "one shape of waves: sd (log-normal) or on_share (on/off), not both",
+            );
+            None
+        }
+        (None, None) => {
+            c.push(
+                at,
+                "no sd and no on_share",
+                "one shape of waves: sd (log-normal) or on_share (on/off)",
+            );
+            None
+        }
+        (Some(sd), None) => {
+            let in_range = |x: f64| (0.0..=2.0).contains(&x);
+            let sd = c.num(
+                &format!("{at}.sd"),
+                Some(sd),
+                0.0,
+                in_range,
+                "the spread of the log arrival rate, 0 ≤ sd ≤ 2",
+            );
+            (sd.is_finite() && in_range(sd) && sd > 0.0).then_some(WaveShape::LogNormal { sd })
+        }
+        (None, Some(share)) => {
+            let in_range = |x: f64| (0.1..=1.0).contains(&x);
+            let share = c.num(
+                &format!("{at}.on_share"),
+                Some(share),
+                1.0,
+                in_range,
+                "the share of the time arrivals are on, 0.1 ≤ share ≤ 1",
+            );
+            (share.is_finite() && in_range(share) && share < 1.0)
+                .then_some(WaveShape::OnOff { on_share: share })
+        }
+    };
     let tau = c.num(
         &format!("{at}.tau_s"),
         w.tau_s,
@@ -148,5 +181,8 @@ pub(super) fn arrival_waves(c: &mut Ctx, at: &str, w: &ArrivalWavesSpec) -> Opti
         |x| (1.0..=600.0).contains(&x),
         "a correlation time in seconds, 1 ≤ τ ≤ 600",
     );
-    (sd.is_finite() && in_range(sd) && sd > 0.0).then_some(ArrivalWaves { sd, tau_s: tau })
+    Some(ArrivalWaves {
+        shape: shape?,
+        tau_s: tau,
+    })
 }
