@@ -139,7 +139,11 @@ pub fn description(
     real: &Targets,
     [speed, rate, dwell, burst]: [f64; 4],
     avoidance: Avoidance,
-    (wander, waves, noise_spread): (super::wander::Drift, Option<crate::scenario::WaveShape>, f64),
+    (wander, waves, noise_spread): (
+        super::wander::Drift,
+        Option<crate::scenario::WaveShape>,
+        f64,
+    ),
 ) -> String {
     format!(
         "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), {}, annotation noise {:.3} m{}; the {} fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame{} and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (tried smooth at 6, 12, 18 and 24° and by turns at 5, 10, 15 and 20°: the drift whose walking motion is closest among those that keep the median turn per step in every neighbour band within 1° of the real one or no further off than straight walkers, written if closer than walking straight after its refit); arrival waves: {} (tried log-normal at spreads of 0.25, 0.5, 0.75 and 1 and on/off at on-shares of 0.8, 0.65, 0.5 and 0.4 when the fitted crowd's people per frame vary less than the real ones: the closest in walking motion and people per frame, written if closer than steady rates, refitted if that comes closer still).",

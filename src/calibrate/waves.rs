@@ -30,8 +30,8 @@ use serde::Serialize;
 use super::avoidance::{MOTION_STATS, closest_below, w1_sum};
 use super::fit::{CalibrateError, simulate_stats};
 use crate::data::stats::CrowdStats;
-use crate::scenario::{ScenarioSpec, WaveShape};
 use crate::scenario::spec::ArrivalWavesSpec;
+use crate::scenario::{ScenarioSpec, WaveShape};
 
 /// The waves tried: log-normal at four spreads of the log rate, on/off at four on-shares.
 pub const WAVES: [WaveShape; 8] = [
