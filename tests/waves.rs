@@ -104,12 +104,19 @@ fn waves_keep_the_rate_and_move_every_flow_together() {
 /// gates did not move); waves give the same rows on every run.
 #[test]
 fn no_spread_is_steady_rates_and_waves_are_deterministic() {
+    steady_and_deterministic(
+        r#", "arrival_waves": {"sd": 0}"#,
+        r#", "arrival_waves": {"sd": 0.6}"#,
+    );
+}
+
+/// `steady` (waves that validate to none) gives the rows of no key at all; `waves` gives the
+/// same rows on every run, and other rows than steady arrivals.
+fn steady_and_deterministic(steady: &str, waves: &str) {
     let absent = run("");
-    let zero = run(r#", "arrival_waves": {"sd": 0}"#);
-    assert_eq!(absent.recording.rows, zero.recording.rows);
-    let w = r#", "arrival_waves": {"sd": 0.6}"#;
-    let b = run(w);
-    assert_eq!(b.recording.rows, run(w).recording.rows);
+    assert_eq!(absent.recording.rows, run(steady).recording.rows);
+    let b = run(waves);
+    assert_eq!(b.recording.rows, run(waves).recording.rows);
     assert_ne!(b.recording.rows, absent.recording.rows);
 }
 
@@ -150,13 +157,10 @@ fn on_off_waves_keep_the_rate_and_empty_the_view_between_crowds() {
 /// the same rows on every run.
 #[test]
 fn always_on_is_steady_rates_and_on_off_waves_are_deterministic() {
-    let absent = run("");
-    let on = run(r#", "arrival_waves": {"on_share": 1}"#);
-    assert_eq!(absent.recording.rows, on.recording.rows);
-    let w = r#", "arrival_waves": {"on_share": 0.5}"#;
-    let b = run(w);
-    assert_eq!(b.recording.rows, run(w).recording.rows);
-    assert_ne!(b.recording.rows, absent.recording.rows);
+    steady_and_deterministic(
+        r#", "arrival_waves": {"on_share": 1}"#,
+        r#", "arrival_waves": {"on_share": 0.5}"#,
+    );
 }
 
 #[test]

@@ -194,13 +194,14 @@ fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, WavesTried), Calibrat
     if targets_of(&steady.stats).people_dispersion >= scene.real.people_dispersion {
         return Ok((steady, (Vec::new(), None)));
     }
-    let without = waves::mean_score(&steady.spec, &steady.stats, real, scene.req.path)?;
+    let first = waves::score(real, &steady.stats);
+    let without = waves::mean_score(&steady.spec, first, real, scene.req.path)?;
     let (mut trials, mut stats) = waves::try_waves(&steady.spec, real, scene.req.path)?;
     let Some(k) = waves::best_waves(&trials, without) else {
         return Ok((steady, (trials, Some(without))));
     };
     let b = Behaviours {
-        waves: Some(waves::WAVES[k]),
+        waves: Some(trials[k].shape),
         ..steady.behaviours
     };
     let refit = scene.fit(b, steady.factors)?;

@@ -56,12 +56,9 @@ pub const WAVE_SEEDS: u64 = 3;
 /// One shape of waves the calibration simulated.
 #[derive(Debug, Clone, Serialize)]
 pub struct WaveTrial {
-    /// Log-normal waves' spread of the log rate (absent for on/off waves).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub sd: Option<f64>,
-    /// On/off waves' share of the time on (absent for log-normal waves).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub on_share: Option<f64>,
+    /// The waves (written as their key: `sd` for log-normal, `on_share` for on/off).
+    #[serde(flatten)]
+    pub shape: WaveShape,
     /// Mean [`score`] of [`WAVE_SEEDS`] simulations with these waves, at the factors fitted
     /// without them.
     pub score: f64,
@@ -72,14 +69,6 @@ pub struct WaveTrial {
     /// [`score`] after refitting the factors with these waves (only the chosen one refitted).
     pub refit_score: Option<f64>,
     pub chosen: bool,
-}
-
-/// The `sd` and `on_share` keys of `shape`, one of them set.
-fn keys(shape: WaveShape) -> (Option<f64>, Option<f64>) {
-    match shape {
-        WaveShape::LogNormal { sd } => (Some(sd), None),
-        WaveShape::OnOff { on_share } => (None, Some(on_share)),
-    }
 }
 
 /// How the waves are written in the calibration's printout and the scenario's description.
@@ -102,7 +91,10 @@ pub fn score(real: &CrowdStats, got: &CrowdStats) -> f64 {
 /// `spec` with arrival waves of `shape` at [`WAVE_TAU_S`] (`None`: the key left out).
 pub fn with_waves(mut spec: ScenarioSpec, shape: Option<WaveShape>) -> ScenarioSpec {
     spec.arrival_waves = shape.map(|shape| {
-        let (sd, on_share) = keys(shape);
+        let (sd, on_share) = match shape {
+            WaveShape::LogNormal { sd } => (Some(sd), None),
+            WaveShape::OnOff { on_share } => (None, Some(on_share)),
+        };
         ArrivalWavesSpec {
             sd,
             on_share,
@@ -112,15 +104,15 @@ pub fn with_waves(mut spec: ScenarioSpec, shape: Option<WaveShape>) -> ScenarioS
     spec
 }
 
-/// The mean [`score`] of `spec` over [`WAVE_SEEDS`] seeds from its own, given the crowd
-/// statistics at its own seed (`first`, already simulated).
+/// The mean [`score`] of `spec` over [`WAVE_SEEDS`] seeds from its own, given the score at its
+/// own seed (`first`, already simulated).
 pub fn mean_score(
     spec: &ScenarioSpec,
-    first: &CrowdStats,
+    first: f64,
     real: &CrowdStats,
     path: &std::path::Path,
 ) -> Result<f64, CalibrateError> {
-    let mut sum = score(real, first);
+    let mut sum = first;
     for k in 1..WAVE_SEEDS {
         let mut other = spec.clone();
         other.seed = spec.seed.wrapping_add(k);
@@ -141,12 +133,11 @@ pub fn try_waves(
     for shape in WAVES {
         let waved = with_waves(spec.clone(), Some(shape));
         let st = simulate_stats(&waved, path)?;
-        let (sd, on_share) = keys(shape);
+        let first_score = score(real, &st);
         trials.push(WaveTrial {
-            sd,
-            on_share,
-            score: mean_score(&waved, &st, real, path)?,
-            first_score: score(real, &st),
+            shape,
+            score: mean_score(&waved, first_score, real, path)?,
+            first_score,
             dispersion: super::targets_of(&st).people_dispersion,
             refit_score: None,
             chosen: false,
@@ -169,8 +160,7 @@ mod tests {
     #[test]
     fn the_closest_waves_win_only_if_they_beat_steady_rates() {
         let t = |sd: f64, score: f64| WaveTrial {
-            sd: Some(sd),
-            on_share: None,
+            shape: WaveShape::LogNormal { sd },
             score,
             first_score: score,
             dispersion: 2.0,

@@ -172,10 +172,10 @@ fn choices(c: &Calibration) -> String {
     if let Some(steady) = c.waves_steady_score {
         s.push_str(&format!("  steady rates: score {steady:.3}\n"));
     }
-    for (k, w) in c.waves.iter().enumerate() {
+    for w in &c.waves {
         s.push_str(&format!(
             "  {}: score {:.3} ({:.3} at the scenario's seed), people per frame variance / mean {:.2}{}{}\n",
-            waves::describe(waves::WAVES[k]),
+            waves::describe(w.shape),
             w.score,
             w.first_score,
             w.dispersion,

@@ -155,8 +155,10 @@ pub struct ArrivalWaves {
     pub tau_s: f64,
 }
 
-/// How the arrival rates' common factor varies ([`crate::sim::waves`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How the arrival rates' common factor varies ([`crate::sim::waves`]). Serialized as its one
+/// key, `{"sd": …}` or `{"on_share": …}`, as in `arrival_waves`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(untagged)]
 pub enum WaveShape {
     /// `exp(sd·x − sd²/2)`, `x` an Ornstein–Uhlenbeck process.
     LogNormal { sd: f64 },

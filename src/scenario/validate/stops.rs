@@ -150,29 +150,24 @@ pub(super) fn arrival_waves(c: &mut Ctx, at: &str, w: &ArrivalWavesSpec) -> Opti
             );
             None
         }
-        (Some(sd), None) => {
-            let in_range = |x: f64| (0.0..=2.0).contains(&x);
-            let sd = c.num(
-                &format!("{at}.sd"),
-                Some(sd),
-                0.0,
-                in_range,
-                "the spread of the log arrival rate, 0 ≤ sd ≤ 2",
-            );
-            (sd.is_finite() && in_range(sd) && sd > 0.0).then_some(WaveShape::LogNormal { sd })
-        }
-        (None, Some(share)) => {
-            let in_range = |x: f64| (0.1..=1.0).contains(&x);
-            let share = c.num(
-                &format!("{at}.on_share"),
-                Some(share),
-                1.0,
-                in_range,
-                "the share of the time arrivals are on, 0.1 ≤ share ≤ 1",
-            );
-            (share.is_finite() && in_range(share) && share < 1.0)
-                .then_some(WaveShape::OnOff { on_share: share })
-        }
+        (Some(sd), None) => in_range(
+            c,
+            &format!("{at}.sd"),
+            sd,
+            0.0..=2.0,
+            "the spread of the log arrival rate, 0 ≤ sd ≤ 2",
+        )
+        .filter(|&sd| sd > 0.0)
+        .map(|sd| WaveShape::LogNormal { sd }),
+        (None, Some(share)) => in_range(
+            c,
+            &format!("{at}.on_share"),
+            share,
+            0.1..=1.0,
+            "the share of the time arrivals are on, 0.1 ≤ share ≤ 1",
+        )
+        .filter(|&share| share < 1.0)
+        .map(|on_share| WaveShape::OnOff { on_share }),
     };
     let tau = c.num(
         &format!("{at}.tau_s"),
@@ -185,4 +180,16 @@ pub(super) fn arrival_waves(c: &mut Ctx, at: &str, w: &ArrivalWavesSpec) -> Opti
         shape: shape?,
         tau_s: tau,
     })
+}
+
+/// `x` if it lies in `range` (a problem at `at` otherwise).
+fn in_range(
+    c: &mut Ctx,
+    at: &str,
+    x: f64,
+    range: std::ops::RangeInclusive<f64>,
+    expected: &str,
+) -> Option<f64> {
+    let x = c.num(at, Some(x), 0.0, |v| range.contains(&v), expected);
+    range.contains(&x).then_some(x)
 }
