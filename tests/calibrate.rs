@@ -253,9 +253,48 @@ fn calibrating_hotel_writes_a_valid_reproducible_scenario_that_matches_the_fit()
     // Outside scenarios/ no `$schema` points at a schema that is not there.
     assert!(!String::from_utf8_lossy(&first).contains("$schema"));
     // The same command again replaces its own file with the same bytes.
-    let r = bench(&["calibrate", "--scene", "hotel", "--out", out_s]);
+    let report = dir.path().join("hotel.report.json");
+    let report_s = report.to_str().expect("utf-8");
+    let r = bench(&[
+        "calibrate",
+        "--scene",
+        "hotel",
+        "--out",
+        out_s,
+        "--json",
+        report_s,
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(std::fs::read(&out).expect("written"), first);
+    // Hotel walks with the repulsion, so its steering was searched: every pair of the grid
+    // but the defaults, at most one written, and that one eligible and closer over its seeds
+    // than the defaults, its values in the file (τ 0.3 s, V0 2.5 m²/s² when this was written).
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("json");
+    let trials = doc["steering"].as_array().expect("steering trials");
+    assert_eq!(trials.len(), 11, "{trials:?}");
+    let defaults = doc["steering_defaults_score"]["motion_miss"]
+        .as_f64()
+        .expect("defaults' score");
+    let chosen: Vec<_> = trials.iter().filter(|t| t["chosen"] == true).collect();
+    assert!(chosen.len() <= 1, "{trials:?}");
+    let written: serde_json::Value = serde_json::from_slice(&first).expect("scenario json");
+    let force = &written["social_force"];
+    match chosen.first() {
+        Some(t) => {
+            assert_eq!(t["eligible"], true, "{t:?}");
+            assert!(t["motion_miss"].as_f64().expect("miss") < defaults, "{t:?}");
+            assert_eq!(
+                force["tau_s"].as_f64().unwrap_or(0.5),
+                t["tau_s"].as_f64().expect("tau")
+            );
+            assert_eq!(
+                force["ped_v0_m2_s2"].as_f64().unwrap_or(2.1),
+                t["v0_m2_s2"].as_f64().expect("v0")
+            );
+        }
+        None => assert!(force.get("tau_s").is_none() && force.get("ped_v0_m2_s2").is_none()),
+    }
     let v = bench(&["validate", out_s]);
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
     // Simulated, it walks at the real median walking speed (1.476 m/s) within 7.5 %, with

@@ -78,6 +78,30 @@ pub fn simulate_stats(spec: &ScenarioSpec, path: &Path) -> Result<CrowdStats, Ca
     Ok(crowd_stats(&[sim.recording]))
 }
 
+/// How many seeds a choice after the fit scores each candidate with (the waves, the
+/// steering): the scenario's and the next ones. Why: one run's straightness and neighbour
+/// distance move by chance more than the candidates differ (hotel_like at its shipped waves,
+/// seeds 7, 8, 9: straightness W1/σ 0.21, 0.38, 0.26), and with one seed the waves' choice
+/// followed that chance: on/off at 0.65 scored 1.133 and at 0.5 1.250 on seed 7, 1.256 and
+/// 1.211 over the three.
+pub const SCORE_SEEDS: u64 = 3;
+
+/// `f` of the crowd statistics of `spec` simulated at each of the [`SCORE_SEEDS`] − 1 seeds
+/// after its own, in order (its own seed's run the caller has already).
+pub fn at_next_seeds<T>(
+    spec: &ScenarioSpec,
+    path: &Path,
+    f: impl Fn(&CrowdStats) -> T,
+) -> Result<Vec<T>, CalibrateError> {
+    (1..SCORE_SEEDS)
+        .map(|k| {
+            let mut other = spec.clone();
+            other.seed = spec.seed.wrapping_add(k);
+            Ok(f(&simulate_stats(&other, path)?))
+        })
+        .collect()
+}
+
 /// Runs `rounds` rounds from the factors `start` ((1, 1, 1, 1) for a first fit): each
 /// simulates `build([speed, rate, dwell, burst])` and scales the speed factor by real /
 /// synthetic median walking speed, the rate factor by real / synthetic walkers per frame

@@ -37,7 +37,10 @@
 //! walkers), the closest, refitted, is kept if its motion is closer still; last, if the crowd's
 //! count of people varies less than the real one, scene-wide **arrival waves** ([`waves`])
 //! are tried at a few spreads and the closest in motion and people per frame is kept if
-//! closer than steady rates; and where noise is written, its **spread between walkers**
+//! closer than steady rates; with the elliptical repulsion, its **steering** ([`steering`]:
+//! the relaxation time and the repulsion's strength) is tried on a grid, over three seeds, and
+//! the closest in motion whose band medians stay as close as the defaults' is kept if closer;
+//! and where noise is written, its **spread between walkers**
 //! ([`noise`]: some tracks clean, some rough) is tried at a few log-spreads and the closest in
 //! motion and speed kept if closer than one level (the search itself: [`search`]).
 //! Nothing is tuned on a train/val/test split: calibration reads the whole recording of the
@@ -50,6 +53,7 @@ pub mod noise;
 pub mod regions;
 pub mod search;
 pub mod spec;
+pub mod steering;
 pub mod tracks;
 pub mod visits;
 pub mod wander;
@@ -155,6 +159,11 @@ pub struct Calibration {
     pub waves: Vec<waves::WaveTrial>,
     /// The mean score of steady rates the waves were compared with (`None`: not tried).
     pub waves_steady_score: Option<f64>,
+    /// The relaxation times and repulsion strengths tried after the waves, the written one
+    /// marked (empty: the scene walks with the anticipation) ([`steering`]).
+    pub steering: Vec<steering::SteeringTrial>,
+    /// The defaults' score the steerings were compared with (`None`: not tried).
+    pub steering_defaults_score: Option<steering::SeedsScore>,
     /// The spreads of the annotation noise between walkers tried last, the first one level
     /// for all (spread 0, the scenario as the waves left it), the written one marked (empty:
     /// the scene has no noise) ([`noise`]).

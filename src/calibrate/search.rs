@@ -1,10 +1,11 @@
 //! The search a calibration runs over a measured scene (see the module doc of [`super`]):
 //! the fit with each avoidance, then a drift of the walking direction, then arrival waves, then
-//! the annotation noise's spread between walkers, each step starting from the scenario the one
+//! the repulsion's steering, then the annotation noise's spread between walkers, each step starting from the scenario the one
 //! before kept.
 
 use super::avoidance::{self, Avoidance, AvoidanceTrial};
 use super::fit::{self, CalibrateError, Fitted};
+use super::steering::{self, Steering, SteeringTrial};
 use super::{
     Calibration, FitRound, Measured, Targets, measure, noise, spec, targets_of, wander, waves,
 };
@@ -59,6 +60,8 @@ struct Behaviours {
     drift: wander::Drift,
     /// Arrival waves (`None`: steady rates).
     waves: Option<WaveShape>,
+    /// Relaxation time and repulsion strength (`None`: the avoidance's own).
+    steering: Option<Steering>,
     /// Log-spread of the walkers' annotation noise scales (0: one level).
     noise_spread: f64,
 }
@@ -80,7 +83,7 @@ impl Scene<'_> {
             &self.real,
             factors,
             b.avoidance,
-            (b.drift, b.waves, b.noise_spread),
+            (b.drift, b.waves, b.steering, b.noise_spread),
         );
         let mut s = spec::scenario_spec(
             self.req.name,
@@ -95,6 +98,10 @@ impl Scene<'_> {
             s.simulation.duration_s = Some(d);
         }
         let s = waves::with_waves(wander::with_wander(s, b.drift), b.waves);
+        let s = match b.steering {
+            Some(st) => steering::with_steering(s, st),
+            None => s,
+        };
         noise::with_noise_spread(s, b.noise_spread)
     }
 
@@ -134,6 +141,7 @@ fn fit_avoidances(scene: &Scene) -> Result<(Kept, f64, Vec<AvoidanceTrial>), Cal
             avoidance,
             drift: wander::Drift::NONE,
             waves: None,
+            steering: None,
             noise_spread: 0.0,
         };
         let fitted = scene.fit(b, [1.0; 4])?;
@@ -231,6 +239,52 @@ fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, WavesTried), Calibrat
 /// The waves tried and the mean score of steady rates they were compared with.
 type WavesTried = (Vec<waves::WaveTrial>, Option<f64>);
 
+/// The repulsion's relaxation time and strength ([`steering`]), tried if the kept scene walks
+/// with the elliptical repulsion; the closest eligible pair, if closer than the defaults over
+/// the scoring seeds, is written refitted if the refit comes closer at the scenario's seed
+/// and its band medians stay eligible there, else at the kept factors.
+fn add_steering(scene: &Scene, kept: Kept) -> Result<(Kept, SteeringTried), CalibrateError> {
+    if kept.behaviours.avoidance != Avoidance::Repulsion {
+        return Ok((kept, (Vec::new(), None)));
+    }
+    let (real, path) = (scene.real_stats, scene.req.path);
+    let base = steering::seeds_score(&kept.spec, &kept.stats, real, path)?;
+    let (mut trials, mut stats) = steering::try_steering(&kept.spec, real, base, path)?;
+    let Some(k) = steering::best_steering(&trials, base.motion_miss) else {
+        return Ok((kept, (trials, Some(base))));
+    };
+    trials[k].chosen = true;
+    let b = Behaviours {
+        steering: Some(trials[k].steering),
+        ..kept.behaviours
+    };
+    let refit = scene.fit(b, kept.factors)?;
+    let refit_motion = avoidance::motion_miss(real, &refit.stats);
+    trials[k].refit_motion_miss = Some(refit_motion);
+    let still = wander::eligible(
+        wander::band_p50_excess(real, &refit.stats),
+        base.band_p50_excess_deg,
+    );
+    if refit_motion < trials[k].first_motion_miss && still {
+        trials[k].refitted = true;
+        return Ok((self::kept(refit, b), (trials, Some(base))));
+    }
+    let first = refit.rounds[..1].to_vec();
+    Ok((
+        Kept {
+            spec: scene.build(b, kept.factors),
+            stats: stats.swap_remove(k),
+            rounds: first,
+            factors: kept.factors,
+            behaviours: b,
+        },
+        (trials, Some(base)),
+    ))
+}
+
+/// The steerings tried and the defaults' score they were compared with.
+type SteeringTried = (Vec<SteeringTrial>, Option<steering::SeedsScore>);
+
 /// The annotation noise's spread between walkers ([`noise`]), tried if the scene has noise;
 /// the closest spread, if closer than one level for all, is written. The motion does not
 /// change with it, so nothing is refitted and the fit's rounds stay.
@@ -295,7 +349,8 @@ pub fn calibrate(
     let (straight, motion, avoidance) = fit_avoidances(&scene)?;
     let (drifted, wander) = add_drift(&scene, straight, motion)?;
     let (waved, (waves, waves_steady_score)) = add_waves(&scene, drifted)?;
-    let (written, noise) = add_noise_spread(&scene, waved)?;
+    let (steered, (steering, steering_defaults_score)) = add_steering(&scene, waved)?;
+    let (written, noise) = add_noise_spread(&scene, steered)?;
     let real = scene.real;
     Ok(Calibration {
         spec: written.spec,
@@ -307,6 +362,8 @@ pub fn calibrate(
         wander,
         waves,
         waves_steady_score,
+        steering,
+        steering_defaults_score,
         noise,
     })
 }

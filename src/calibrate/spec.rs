@@ -139,13 +139,14 @@ pub fn description(
     real: &Targets,
     [speed, rate, dwell, burst]: [f64; 4],
     avoidance: Avoidance,
-    (wander, waves, noise_spread): (
+    (wander, waves, steering, noise_spread): (
         super::wander::Drift,
         Option<crate::scenario::WaveShape>,
+        Option<super::steering::Steering>,
         f64,
     ),
 ) -> String {
-    format!(
+    let text = format!(
         "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), {}, annotation noise {:.3} m{}; the {} fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame{} and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (tried smooth at 6, 12, 18 and 24° and by turns at 5, 10, 15 and 20°: the drift whose walking motion is closest among those that keep the median turn per step in every neighbour band within 1° of the real one or no further off than straight walkers, written if closer than walking straight after its refit); arrival waves: {} (tried log-normal at spreads of 0.25, 0.5, 0.75 and 1 and on/off at on-shares of 0.8, 0.65, 0.5 and 0.4 when the fitted crowd's people per frame vary less than the real ones: the closest in walking motion and people per frame, written if closer than steady rates, refitted if that comes closer still).",
         req.command,
         crate::VERSION,
@@ -191,5 +192,27 @@ pub fn description(
             ),
             None => "none".to_string(),
         },
+    );
+    // Only the repulsion's steering is searched ([`super::steering`]); the anticipation's
+    // scenes keep the description they had.
+    if avoidance != Avoidance::Repulsion {
+        return text;
+    }
+    let steered = match steering {
+        Some(s) => s.describe(),
+        None => format!(
+            "Helbing–Molnár's, {}",
+            super::steering::Steering::defaults().describe()
+        ),
+    };
+    let list = |v: &[f64]| {
+        let v: Vec<String> = v.iter().map(f64::to_string).collect();
+        format!("{} and {}", v[..v.len() - 1].join(", "), v[v.len() - 1])
+    };
+    format!(
+        "{text} Steering: {steered} (tried relaxation times of {} s with V0 of {} m²/s², {} seeds each: the closest in walking motion among those that keep the neighbour bands' median turns as close as the defaults do, written if closer than the defaults, refitted if that comes closer still).",
+        list(&super::steering::TAUS_S),
+        list(&super::steering::V0S_M2_S2),
+        super::fit::SCORE_SEEDS,
     )
 }

@@ -28,7 +28,7 @@
 use serde::Serialize;
 
 use super::avoidance::{MOTION_STATS, closest_below, w1_sum};
-use super::fit::{CalibrateError, simulate_stats};
+use super::fit::{CalibrateError, SCORE_SEEDS, at_next_seeds, simulate_stats};
 use crate::data::stats::CrowdStats;
 use crate::scenario::spec::ArrivalWavesSpec;
 use crate::scenario::{ScenarioSpec, WaveShape};
@@ -46,20 +46,13 @@ pub const WAVES: [WaveShape; 8] = [
 ];
 /// The waves' correlation time, s.
 pub const WAVE_TAU_S: f64 = 10.0;
-/// How many seeds each trial (and steady rates) is simulated with: the scenario's and the next
-/// ones. Why: one run's straightness and neighbour distance move by chance more than the shapes
-/// differ (hotel_like at its shipped waves, seeds 7, 8, 9: straightness W1/σ 0.21, 0.38,
-/// 0.26), and with one seed the choice followed that chance: on/off at 0.65 scored 1.133 and
-/// at 0.5 1.250 on seed 7, 1.256 and 1.211 over the three.
-pub const WAVE_SEEDS: u64 = 3;
-
 /// One shape of waves the calibration simulated.
 #[derive(Debug, Clone, Serialize)]
 pub struct WaveTrial {
     /// The waves (written as their key: `sd` for log-normal, `on_share` for on/off).
     #[serde(flatten)]
     pub shape: WaveShape,
-    /// Mean [`score`] of [`WAVE_SEEDS`] simulations with these waves, at the factors fitted
+    /// Mean [`score`] of [`SCORE_SEEDS`] simulations with these waves, at the factors fitted
     /// without them.
     pub score: f64,
     /// [`score`] of the one at the scenario's own seed (what a refit is compared with).
@@ -104,24 +97,20 @@ pub fn with_waves(mut spec: ScenarioSpec, shape: Option<WaveShape>) -> ScenarioS
     spec
 }
 
-/// The mean [`score`] of `spec` over [`WAVE_SEEDS`] seeds from its own, given the score at its
-/// own seed (`first`, already simulated).
+/// The mean [`score`] of `spec` over [`SCORE_SEEDS`] seeds from its own, given the score at
+/// its own seed (`first`, already simulated).
 pub fn mean_score(
     spec: &ScenarioSpec,
     first: f64,
     real: &CrowdStats,
     path: &std::path::Path,
 ) -> Result<f64, CalibrateError> {
-    let mut sum = first;
-    for k in 1..WAVE_SEEDS {
-        let mut other = spec.clone();
-        other.seed = spec.seed.wrapping_add(k);
-        sum += score(real, &simulate_stats(&other, path)?);
-    }
-    Ok(sum / WAVE_SEEDS as f64)
+    let rest = at_next_seeds(spec, path, |st| score(real, st))?;
+    // Summed in seed order, as before the helper existed.
+    Ok(rest.iter().fold(first, |sum, x| sum + x) / SCORE_SEEDS as f64)
 }
 
-/// Simulates `spec` with each of [`WAVES`] at [`WAVE_SEEDS`] seeds; returns the trials in that
+/// Simulates `spec` with each of [`WAVES`] at [`SCORE_SEEDS`] seeds; returns the trials in that
 /// order, none chosen yet, and each trial's crowd statistics at the scenario's own seed.
 pub fn try_waves(
     spec: &ScenarioSpec,
