@@ -224,6 +224,55 @@ fn calibration_finds_the_noise_spread_of_a_crowd_that_has_one_and_none_where_the
 }
 
 #[test]
+fn with_steering_the_calibration_writes_the_closest_eligible_steering_or_the_defaults() {
+    // A counterflow street walks with the repulsion, so `--steering` searches every pair of
+    // the grid but the defaults, three seeds each; at most one is written, eligible and closer
+    // over its seeds than the defaults, and the file carries its values (when this was
+    // written: τ 0.3 s with V0 3 m²/s², mean motion miss 0.992 against the defaults' 1.024).
+    let dir = tempfile::tempdir().expect("tempdir");
+    let report = dir.path().join("steered.report.json");
+    let report_s = report.to_str().expect("utf-8");
+    let out = calibrate_street(
+        dir.path(),
+        "street",
+        0.0,
+        "600",
+        &["--steering", "--json", report_s],
+    );
+    let doc: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("json");
+    let chosen_avoidance: Vec<_> = doc["avoidance"]
+        .as_array()
+        .expect("avoidances")
+        .iter()
+        .filter(|a| a["chosen"] == true)
+        .map(|a| a["avoidance"].clone())
+        .collect();
+    assert_eq!(chosen_avoidance, [serde_json::json!("repulsion")]);
+    let trials = doc["steering"].as_array().expect("steering trials");
+    assert_eq!(trials.len(), 11, "{trials:?}");
+    let defaults = doc["steering_defaults_score"]["motion_miss"]
+        .as_f64()
+        .expect("defaults' score");
+    let chosen: Vec<_> = trials.iter().filter(|t| t["chosen"] == true).collect();
+    assert!(chosen.len() <= 1, "{trials:?}");
+    let written: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&out).expect("written")).expect("json");
+    let force = &written["social_force"];
+    let description = written["description"].as_str().expect("description");
+    assert!(description.contains(" --steering"), "{description}");
+    match chosen.first() {
+        Some(t) => {
+            assert_eq!(t["eligible"], true, "{t:?}");
+            assert!(t["motion_miss"].as_f64().expect("miss") < defaults, "{t:?}");
+            assert_eq!(force["tau_s"].as_f64().unwrap_or(0.5), t["tau_s"]);
+            assert_eq!(force["ped_v0_m2_s2"].as_f64().unwrap_or(2.1), t["v0_m2_s2"]);
+        }
+        None => assert!(force.get("tau_s").is_none() && force.get("ped_v0_m2_s2").is_none()),
+    }
+}
+
+#[test]
 fn a_scene_of_another_dataset_calibrates_without_a_benchmark_scene_to_pair() {
     // `real` pairs a scenario with an ETH/UCY scene for `bench run`; a dataset of one's own
     // has none, and its calibrated scenario leaves the key out (it used to name the scene and
@@ -266,35 +315,20 @@ fn calibrating_hotel_writes_a_valid_reproducible_scenario_that_matches_the_fit()
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     assert_eq!(std::fs::read(&out).expect("written"), first);
-    // Hotel walks with the repulsion, so its steering was searched: every pair of the grid
-    // but the defaults, at most one written, and that one eligible and closer over its seeds
-    // than the defaults, its values in the file (τ 0.3 s, V0 2.5 m²/s² when this was written).
+    // Without `--steering` the repulsion's steering is not searched, and the file keeps
+    // Helbing & Molnár's relaxation time and strength.
     let doc: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("json");
-    let trials = doc["steering"].as_array().expect("steering trials");
-    assert_eq!(trials.len(), 11, "{trials:?}");
-    let defaults = doc["steering_defaults_score"]["motion_miss"]
-        .as_f64()
-        .expect("defaults' score");
-    let chosen: Vec<_> = trials.iter().filter(|t| t["chosen"] == true).collect();
-    assert!(chosen.len() <= 1, "{trials:?}");
+    assert_eq!(
+        doc["steering"],
+        serde_json::json!([]),
+        "{}",
+        doc["steering"]
+    );
+    assert!(doc["steering_defaults_score"].is_null());
     let written: serde_json::Value = serde_json::from_slice(&first).expect("scenario json");
     let force = &written["social_force"];
-    match chosen.first() {
-        Some(t) => {
-            assert_eq!(t["eligible"], true, "{t:?}");
-            assert!(t["motion_miss"].as_f64().expect("miss") < defaults, "{t:?}");
-            assert_eq!(
-                force["tau_s"].as_f64().unwrap_or(0.5),
-                t["tau_s"].as_f64().expect("tau")
-            );
-            assert_eq!(
-                force["ped_v0_m2_s2"].as_f64().unwrap_or(2.1),
-                t["v0_m2_s2"].as_f64().expect("v0")
-            );
-        }
-        None => assert!(force.get("tau_s").is_none() && force.get("ped_v0_m2_s2").is_none()),
-    }
+    assert!(force.get("tau_s").is_none() && force.get("ped_v0_m2_s2").is_none());
     let v = bench(&["validate", out_s]);
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
     // Simulated, it walks at the real median walking speed (1.476 m/s) within 7.5 %, with

@@ -37,7 +37,7 @@
 //! walkers), the closest, refitted, is kept if its motion is closer still; last, if the crowd's
 //! count of people varies less than the real one, scene-wide **arrival waves** ([`waves`])
 //! are tried at a few spreads and the closest in motion and people per frame is kept if
-//! closer than steady rates; with the elliptical repulsion, its **steering** ([`steering`]:
+//! closer than steady rates; with `--steering` and the elliptical repulsion, its **steering** ([`steering`]:
 //! the relaxation time and the repulsion's strength) is tried on a grid, over three seeds, and
 //! the closest in motion whose band medians stay as close as the defaults' is kept if closer;
 //! and where noise is written, its **spread between walkers**

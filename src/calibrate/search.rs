@@ -1,6 +1,6 @@
 //! The search a calibration runs over a measured scene (see the module doc of [`super`]):
 //! the fit with each avoidance, then a drift of the walking direction, then arrival waves, then
-//! the repulsion's steering, then the annotation noise's spread between walkers, each step starting from the scenario the one
+//! (with `--steering`) the repulsion's steering, then the annotation noise's spread between walkers, each step starting from the scenario the one
 //! before kept.
 
 use super::avoidance::{self, Avoidance, AvoidanceTrial};
@@ -35,6 +35,8 @@ pub struct CalibrateRequest<'a> {
     /// Fit bursty arrivals too (the fourth factor; without it every flow arrives one at a time
     /// and the dispersion does not count in the fit's miss).
     pub bursts: bool,
+    /// Search the repulsion's steering ([`steering`]; without it the stage is skipped).
+    pub steering: bool,
     /// The scenario file's path (named in messages; nothing is written there by this).
     pub path: &'a std::path::Path,
     /// Tracks an (entry, exit) pair needs to be a flow ([`super::MIN_FLOW_TRACKS`] by default;
@@ -239,12 +241,12 @@ fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, WavesTried), Calibrat
 /// The waves tried and the mean score of steady rates they were compared with.
 type WavesTried = (Vec<waves::WaveTrial>, Option<f64>);
 
-/// The repulsion's relaxation time and strength ([`steering`]), tried if the kept scene walks
-/// with the elliptical repulsion; the closest eligible pair, if closer than the defaults over
+/// The repulsion's relaxation time and strength ([`steering`]), tried if the request asks for
+/// it and the kept scene walks with the elliptical repulsion; the closest eligible pair, if closer than the defaults over
 /// the scoring seeds, is written refitted if the refit comes closer at the scenario's seed
 /// and its band medians stay eligible there, else at the kept factors.
 fn add_steering(scene: &Scene, kept: Kept) -> Result<(Kept, SteeringTried), CalibrateError> {
-    if kept.behaviours.avoidance != Avoidance::Repulsion {
+    if !scene.req.steering || kept.behaviours.avoidance != Avoidance::Repulsion {
         return Ok((kept, (Vec::new(), None)));
     }
     let (real, path) = (scene.real_stats, scene.req.path);

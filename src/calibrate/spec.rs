@@ -193,9 +193,9 @@ pub fn description(
             None => "none".to_string(),
         },
     );
-    // Only the repulsion's steering is searched ([`super::steering`]); the anticipation's
-    // scenes keep the description they had.
-    if avoidance != Avoidance::Repulsion {
+    // The steering is searched only on request and only for the repulsion
+    // ([`super::steering`]); every other scene keeps the description it had.
+    if !req.steering || avoidance != Avoidance::Repulsion {
         return text;
     }
     let steered = match steering {

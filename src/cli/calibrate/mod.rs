@@ -57,6 +57,13 @@ pub struct CalibrateArgs {
     /// synthetic test part (README, "Calibrated scenes").
     #[arg(long)]
     pub bursts: bool,
+    /// Also search the repulsion's relaxation time and strength (`social_force.tau_s`,
+    /// `ped_v0_m2_s2`) after the waves, where the scene walks with the repulsion. Off by
+    /// default: on hotel it brought every crowd distance within 0.25 on three seeds, but the
+    /// learned models trained on the steered crowd did worse on real data, the real test set
+    /// and the validation parts alike (README, "The repulsion's steering").
+    #[arg(long)]
+    pub steering: bool,
     /// Also write the measurements, the fit and the statistics as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -111,6 +118,9 @@ fn command_of(a: &CalibrateArgs) -> String {
     }
     if a.bursts {
         c += " --bursts";
+    }
+    if a.steering {
+        c += " --steering";
     }
     if a.min_flow_tracks != crate::calibrate::MIN_FLOW_TRACKS {
         c += &format!(" --min-flow-tracks {}", a.min_flow_tracks);
@@ -179,6 +189,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
         rounds: a.rounds,
         duration_s: a.duration_s,
         bursts: a.bursts,
+        steering: a.steering,
         path: &out,
         min_flow_tracks: a.min_flow_tracks,
     };

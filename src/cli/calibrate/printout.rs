@@ -128,7 +128,7 @@ fn steerings(c: &Calibration) -> String {
         SCORE_SEEDS
     );
     let Some(d) = c.steering_defaults_score else {
-        s.push_str("  not tried: the scene walks with the anticipation\n");
+        s.push_str("  not tried (only with `--steering`, and only where the scene walks with the repulsion)\n");
         return s;
     };
     s.push_str(&format!(
