@@ -20,18 +20,28 @@
 //! A weaker repulsion alone, or a quicker return alone, straightens the paths but leaves
 //! walkers within 0.5 m of someone turning 1–2° less than real ones; the two together keep
 //! that band within 1°. Other knobs tried on the same copies did worse: the range σ 0.2 or
-//! 0.15 m (straightness 0.23–0.41, the closest band 1–1.7° under), the look-ahead 1 or
-//! 0.5 s (that band 1.7–5.7° over), a weaker push from behind (0.1; the band 1–1.6° under),
-//! τ 1 s (straightness 0.84–1.25).
+//! 0.15 m (straightness 0.23–0.41, the closest band 0.96–1.74° under), the look-ahead 1 or
+//! 0.5 s (that band 1.67–5.73° over), a weaker push from behind (0.1; the band 0.99–1.63°
+//! under), τ 1 s (straightness 0.84–1.25).
 //!
-//! So every pair of [`TAUS_S`] × [`V0S_M2_S2`] other than the defaults is simulated at the
+//! With `bench calibrate --steering`, every pair of [`TAUS_S`] × [`V0S_M2_S2`] other than the
+//! defaults is simulated at the
 //! fitted factors over [`super::fit::SCORE_SEEDS`] seeds, and of those whose band medians
 //! stay as close as the defaults' ([`super::wander::eligible`], on the seeds' mean excess),
 //! the one with the smallest mean motion miss, if below the defaults', is written (refitted
 //! if that comes closer at the scenario's seed). The weak repulsion with anticipation (the
-//! UCY scenes) is not searched: its V0 is part of that avoidance, and τ 0.3 or 0.4 s on
+//! UCY scenes and eth) is not searched: its V0 is part of that avoidance, and τ 0.3 or 0.4 s on
 //! copies of zara_like and calibrated/zara1 raised the sum of the eight on most seeds
 //! (zara_like 1.318–1.512 → 1.361–1.791 at 0.3 s; zara1 1.060–1.129 → 1.297–1.311).
+//!
+//! **Why it is off by default.** Calibrated with it, hotel took τ 0.3 s and V0 2.5 m²/s²: every
+//! distance within 0.25 on seeds 7, 8 and 9. But H-H and H-H-O trained on that crowd did worse
+//! on real data (`bench run --seeds 5`, deterministic ADE on the real hotel test set, median of
+//! the five draws: H-H 0.416 m against 0.261 m on the shipped crowd, H-H-O 0.293 against 0.255 m;
+//! on the hotel split's validation parts, the other scenes, the same runs' H-H 1.234 against
+//! 0.587 m and H-H-O 0.917 against 0.600 m), and so did the crowds at τ 0.5 s with V0 1.5 and at
+//! τ 0.4 s with V0 1.5 (README, "The repulsion's steering"). Closer statistics did not make
+//! better training data, so the shipped scenes keep Helbing & Molnár's τ and V0.
 
 use serde::Serialize;
 
