@@ -40,7 +40,9 @@
 //! the five draws: H-H 0.416 m against 0.261 m on the shipped crowd, H-H-O 0.293 against 0.255 m;
 //! on the hotel split's validation parts, the other scenes, the same runs' H-H 1.234 against
 //! 0.587 m and H-H-O 0.917 against 0.600 m), and so did the crowds at τ 0.5 s with V0 1.5 and at
-//! τ 0.4 s with V0 1.5 (README, "The repulsion's steering"). Closer statistics did not make
+//! τ 0.4 s with V0 1.5 (README, "The repulsion's steering"). Trained twice as long (`--preset
+//! long`) the gap narrows but stays (H-H 0.287 against 0.247 m, H-H-O 0.252 against 0.243 m).
+//! Closer statistics did not make
 //! better training data, so the shipped scenes keep Helbing & Molnár's τ and V0.
 
 use serde::Serialize;
