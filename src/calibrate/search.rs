@@ -225,63 +225,63 @@ fn add_waves(scene: &Scene, steady: Kept) -> Result<(Kept, WavesTried), Calibrat
     if refit_score < trials[k].first_score {
         return Ok((kept(refit, b), (trials, Some(without))));
     }
-    let first = refit.rounds[..1].to_vec();
-    Ok((
-        Kept {
-            spec: scene.build(b, steady.factors),
-            stats: stats.swap_remove(k),
-            rounds: first,
-            factors: steady.factors,
-            behaviours: b,
-        },
-        (trials, Some(without)),
-    ))
+    let trial = unrefitted(scene, b, steady.factors, stats.swap_remove(k), &refit);
+    Ok((trial, (trials, Some(without))))
+}
+
+/// A trial written at the factors fitted before it, with behaviours `b`: its scenario, its
+/// run at the scenario's seed (`stats`), and as its fit the refit's first round, which
+/// simulated that very scenario.
+fn unrefitted(
+    scene: &Scene,
+    b: Behaviours,
+    factors: [f64; 4],
+    stats: CrowdStats,
+    refit: &Fitted,
+) -> Kept {
+    Kept {
+        spec: scene.build(b, factors),
+        stats,
+        rounds: refit.rounds[..1].to_vec(),
+        factors,
+        behaviours: b,
+    }
 }
 
 /// The waves tried and the mean score of steady rates they were compared with.
 type WavesTried = (Vec<waves::WaveTrial>, Option<f64>);
 
-/// The repulsion's relaxation time and strength ([`steering`]), tried if the request asks for
-/// it and the kept scene walks with the elliptical repulsion; the closest eligible pair, if closer than the defaults over
-/// the scoring seeds, is written refitted if the refit comes closer at the scenario's seed
-/// and its band medians stay eligible there, else at the kept factors.
-fn add_steering(scene: &Scene, kept: Kept) -> Result<(Kept, SteeringTried), CalibrateError> {
-    if !scene.req.steering || kept.behaviours.avoidance != Avoidance::Repulsion {
-        return Ok((kept, (Vec::new(), None)));
+/// The repulsion's relaxation time and strength ([`steering`]), tried if the request asks
+/// for it and the kept scene walks with the elliptical repulsion; the closest eligible pair,
+/// if closer than the defaults over the scoring seeds, is written refitted if the refit comes
+/// closer at the scenario's seed and its band medians stay eligible there, else at the kept
+/// factors.
+fn add_steering(scene: &Scene, waved: Kept) -> Result<(Kept, SteeringTried), CalibrateError> {
+    if !scene.req.steering || waved.behaviours.avoidance != Avoidance::Repulsion {
+        return Ok((waved, (Vec::new(), None)));
     }
     let (real, path) = (scene.real_stats, scene.req.path);
-    let base = steering::seeds_score(&kept.spec, &kept.stats, real, path)?;
-    let (mut trials, mut stats) = steering::try_steering(&kept.spec, real, base, path)?;
+    let first = steering::motion_and_band(real, &waved.stats);
+    let base = steering::seeds_score(&waved.spec, first, real, path)?;
+    let (mut trials, mut stats) = steering::try_steering(&waved.spec, real, base, path)?;
     let Some(k) = steering::best_steering(&trials, base.motion_miss) else {
-        return Ok((kept, (trials, Some(base))));
+        return Ok((waved, (trials, Some(base))));
     };
     trials[k].chosen = true;
     let b = Behaviours {
         steering: Some(trials[k].steering),
-        ..kept.behaviours
+        ..waved.behaviours
     };
-    let refit = scene.fit(b, kept.factors)?;
-    let refit_motion = avoidance::motion_miss(real, &refit.stats);
+    let refit = scene.fit(b, waved.factors)?;
+    let (refit_motion, refit_band) = steering::motion_and_band(real, &refit.stats);
     trials[k].refit_motion_miss = Some(refit_motion);
-    let still = wander::eligible(
-        wander::band_p50_excess(real, &refit.stats),
-        base.band_p50_excess_deg,
-    );
+    let still = wander::eligible(refit_band, base.band_p50_excess_deg);
     if refit_motion < trials[k].first_motion_miss && still {
         trials[k].refitted = true;
-        return Ok((self::kept(refit, b), (trials, Some(base))));
+        return Ok((kept(refit, b), (trials, Some(base))));
     }
-    let first = refit.rounds[..1].to_vec();
-    Ok((
-        Kept {
-            spec: scene.build(b, kept.factors),
-            stats: stats.swap_remove(k),
-            rounds: first,
-            factors: kept.factors,
-            behaviours: b,
-        },
-        (trials, Some(base)),
-    ))
+    let trial = unrefitted(scene, b, waved.factors, stats.swap_remove(k), &refit);
+    Ok((trial, (trials, Some(base))))
 }
 
 /// The steerings tried and the defaults' score they were compared with.

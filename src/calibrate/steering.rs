@@ -25,11 +25,10 @@
 //! under), τ 1 s (straightness 0.84–1.25).
 //!
 //! With `bench calibrate --steering`, every pair of [`TAUS_S`] × [`V0S_M2_S2`] other than the
-//! defaults is simulated at the
-//! fitted factors over [`super::fit::SCORE_SEEDS`] seeds, and of those whose band medians
-//! stay as close as the defaults' ([`super::wander::eligible`], on the seeds' mean excess),
-//! the one with the smallest mean motion miss, if below the defaults', is written (refitted
-//! if that comes closer at the scenario's seed). The weak repulsion with anticipation (the
+//! defaults is simulated at the fitted factors over [`super::fit::SCORE_SEEDS`] seeds, and of
+//! those whose band medians stay as close as the defaults' ([`super::wander::eligible`], on
+//! the seeds' mean excess), the one with the smallest mean motion miss, if below the
+//! defaults', is written (refitted if that comes closer at the scenario's seed). The weak repulsion with anticipation (the
 //! UCY scenes and eth) is not searched: its V0 is part of that avoidance, and τ 0.3 or 0.4 s on
 //! copies of zara_like and calibrated/zara1 raised the sum of the eight on most seeds
 //! (zara_like 1.318–1.512 → 1.361–1.791 at 0.3 s; zara1 1.060–1.129 → 1.297–1.311).
@@ -128,16 +127,20 @@ pub struct SteeringTrial {
     pub refitted: bool,
 }
 
-/// The [`SeedsScore`] of `spec`, whose run at its own seed gave `first`.
+/// The motion miss and band excess of one run (`got`).
+pub fn motion_and_band(real: &CrowdStats, got: &CrowdStats) -> (f64, f64) {
+    (motion_miss(real, got), band_p50_excess(real, got))
+}
+
+/// The [`SeedsScore`] of `spec`, whose run at its own seed gave `first` ([`motion_and_band`]).
 pub fn seeds_score(
     spec: &ScenarioSpec,
-    first: &CrowdStats,
+    first: (f64, f64),
     real: &CrowdStats,
     path: &std::path::Path,
 ) -> Result<SeedsScore, CalibrateError> {
-    let both = |st: &CrowdStats| (motion_miss(real, st), band_p50_excess(real, st));
-    let mut runs = vec![both(first)];
-    runs.extend(at_next_seeds(spec, path, both)?);
+    let mut runs = vec![first];
+    runs.extend(at_next_seeds(spec, path, |st| motion_and_band(real, st))?);
     let n = runs.len() as f64;
     Ok(SeedsScore {
         motion_miss: runs.iter().map(|r| r.0).sum::<f64>() / n,
@@ -159,11 +162,12 @@ pub fn try_steering(
     for steering in Steering::tried() {
         let steered = with_steering(spec.clone(), steering);
         let st = simulate_stats(&steered, path)?;
-        let score = seeds_score(&steered, &st, real, path)?;
+        let first = motion_and_band(real, &st);
+        let score = seeds_score(&steered, first, real, path)?;
         trials.push(SteeringTrial {
             steering,
             score,
-            first_motion_miss: motion_miss(real, &st),
+            first_motion_miss: first.0,
             eligible: eligible(score.band_p50_excess_deg, base.band_p50_excess_deg),
             refit_motion_miss: None,
             chosen: false,
