@@ -138,6 +138,7 @@ fn run_report_caches_and_determinism() {
         assert!(md.contains(section), "{section} missing:\n{md}");
     }
     assert!(!md.contains("draws of the synthetic crowd"), "{md}");
+    synthetic_epochs_hold_the_real_runs_agents(d, &doc, &md);
 
     // Warm caches: nothing is simulated, trained or evaluated again; the same report.
     let again = bench_run(d, &run_args(d, &sc, "report_a"));
@@ -442,4 +443,33 @@ fn run_with_seeds_adds_the_draws() {
         assert!(stderr(&o).contains(&format!("--seeds: {bad}; expected 1 to 20")));
         assert!(!d.join("report_bad").exists());
     }
+}
+
+/// The synthetic runs' windows per epoch are the preset's scaled by the real training windows'
+/// mean agent count over the synthetic ones' (`pipeline::budget`), the real runs' the preset's;
+/// the report says both.
+fn synthetic_epochs_hold_the_real_runs_agents(d: &Path, doc: &serde_json::Value, md: &str) {
+    use crowdbench::data::{Dataset, Part};
+    use crowdbench::pipeline::budget::agents_per_window;
+    let mean = |ds: &Dataset, scene: &str| agents_per_window(&ds.load(scene, Part::Train).unwrap());
+    let syn = Dataset::open_dir(&d.join("synthetic")).unwrap();
+    let real = Dataset::open_dir(&root().join("datasets/eth_ucy")).unwrap();
+    let (syn_mean, real_mean) = (
+        mean(&syn, "hotel_like").unwrap(),
+        mean(&real, "hotel").unwrap(),
+    );
+    // The short hotel crowd is sparse beside the other four scenes' windows.
+    assert!(real_mean > 2.0 * syn_mean, "{real_mean} against {syn_mean}");
+    let expected = (96.0 * real_mean / syn_mean).round() as u64;
+    for run in doc["runs"].as_array().unwrap() {
+        let windows = run["config"]["train_windows_per_epoch"].as_u64().unwrap();
+        match run["trained_on"].as_str().unwrap() {
+            "synthetic" => assert_eq!(windows, expected, "{run}"),
+            _ => assert_eq!(windows, 96, "{run}"),
+        }
+    }
+    let clause = format!(
+        "96 training windows per epoch on the real split and {expected} on the synthetic one"
+    );
+    assert!(md.contains(&clause), "{clause} missing:\n{md}");
 }

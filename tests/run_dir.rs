@@ -173,6 +173,7 @@ fn a_run_of_another_training_revision_is_neither_reused_nor_resumed() {
         runs: dir.path().to_path_buf(),
         fresh: false,
         seed: None,
+        match_agents: None,
         augment: Vec::new(),
     };
     let quiet = Progress::new(false);

@@ -62,6 +62,9 @@ pub struct DrawsInput<'a> {
     pub settings: &'a EvalSettings,
     pub workers: usize,
     pub seeds: usize,
+    /// The real split's mean agents per training window, which every draw's runs are matched to
+    /// as the first draw's are ([`super::budget`]).
+    pub real_agents: Option<f64>,
 }
 
 /// The draws after the first, in seed order, and a line of what was done.
@@ -167,6 +170,7 @@ fn train_draws(
                         fresh: inp.fresh,
                         seed: None,
                         augment: Vec::new(),
+                        match_agents: inp.real_agents,
                     },
                 )
             })
@@ -178,11 +182,10 @@ fn train_draws(
         .collect::<Result<Vec<_>, _>>()?;
     let mut to_train = 0;
     let mut total_s = 0.0;
-    for ((_, _, job), plan) in jobs.iter().zip(&plans) {
+    for plan in &plans {
         if plan.finished.is_none() {
             to_train += 1;
-            total_s +=
-                estimate::train_s(&job.config()?, &estimate::TrainCrowd::of(&plan.train_recs));
+            total_s += estimate::train_s(&plan.cfg, &estimate::TrainCrowd::of(&plan.train_recs));
         }
     }
     let workers = inp.workers.min(jobs.len()).max(1);

@@ -56,6 +56,10 @@ pub struct TrainJob {
     /// --augment`, checked as `bench train --augment` checks them,
     /// [`super::augment::augmentation`]); the run lives in `<model>_<preset>_with_<names>`.
     pub augment: Vec<AugmentSource>,
+    /// Another training set's mean agents per window: the epoch's windows are raised so that
+    /// this run trains on at least as many agents per epoch as that one ([`super::budget`];
+    /// `bench run`'s synthetic side, matched to its real side). `None`: the preset's windows.
+    pub match_agents: Option<f64>,
 }
 
 /// A dataset added to the training data: how it was given and its card's name (which names
@@ -251,8 +255,15 @@ impl TrainJob {
     /// Finds where the run lives and whether it is finished (loads the training data, whose
     /// digest is part of the run's identity). Nothing is written.
     pub fn plan(&self) -> Result<Plan, PipelineError> {
-        let cfg = self.config()?;
         let (train_recs, val_recs) = self.training_data()?;
+        let cfg = match self.match_agents {
+            Some(target) => super::budget::match_agents(
+                self.config()?,
+                super::budget::agents_per_window(&train_recs),
+                Some(target),
+            ),
+            None => self.config()?,
+        };
         let digest = data_digest(&train_recs, &val_recs);
         let dir = locate(&self.home(), &cfg, &digest);
         let finished = if self.fresh {

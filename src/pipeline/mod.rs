@@ -13,6 +13,7 @@
 //! `cli/` only parses arguments, calls in here and writes what comes back.
 
 pub mod augment;
+pub mod budget;
 pub mod cache;
 pub mod ci;
 pub mod draws;

@@ -268,6 +268,7 @@ pub fn stress(
             fresh: req.fresh,
             seed: None,
             augment: Vec::new(),
+            match_agents: None,
         })
         .collect();
     progress.line(format!(

@@ -67,6 +67,7 @@ pub fn member_job(req: &TableRequest, scene: &str, model: ModelName, k: usize) -
         fresh: false,
         seed: member_seed(req.preset, model, k),
         augment: req.augment_for(scene),
+        match_agents: None,
     }
 }
 

@@ -185,8 +185,18 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
     }
 
     let clock = Clock::start();
-    let (runs, detail) =
-        train::train_stage(req, &c, &syn, &sets, &cfg, &settings, workers, progress)?;
+    let real_agents = train::real_agents(req, &c)?;
+    let (runs, detail) = train::train_stage(
+        req,
+        &c,
+        &syn,
+        real_agents,
+        &sets,
+        &cfg,
+        &settings,
+        workers,
+        progress,
+    )?;
     stages.push(clock.stage("train", detail));
 
     let clock = Clock::start();
@@ -203,7 +213,16 @@ pub fn run(req: &RunRequest, progress: &Progress) -> Result<RunOutcome, Pipeline
     // The other draws of the crowd (`--seeds`).
     let extra_draws = if req.seeds > 1 {
         let clock = Clock::start();
-        let (draws, detail) = draws_stage(req, &c, &sets[1], &cfg, &settings, workers, progress)?;
+        let (draws, detail) = draws_stage(
+            req,
+            &c,
+            &sets[1],
+            real_agents,
+            &cfg,
+            &settings,
+            workers,
+            progress,
+        )?;
         stages.push(clock.stage("draws", detail));
         draws
     } else {
@@ -294,10 +313,12 @@ fn predictors_of(
 }
 
 /// Stage 4b: the `--seeds − 1` draws after the scenario's own ([`super::draws`]).
+#[allow(clippy::too_many_arguments)]
 fn draws_stage(
     req: &RunRequest,
     c: &Checked,
     real_set: &WindowSet,
+    real_agents: Option<f64>,
     cfg: &MetricConfig,
     settings: &EvalSettings,
     workers: usize,
@@ -315,6 +336,7 @@ fn draws_stage(
         settings,
         workers,
         seeds: req.seeds,
+        real_agents,
     };
     super::draws::extra_draws(&input, progress)
 }

@@ -1,23 +1,41 @@
 //! Stage 3 of `bench run`: every learned model trained twice, on the synthetic dataset's
 //! train/val parts and on the real scene's leave-one-out split, side by side, after an estimate
-//! of the time the long stages will take. Split from `run` when `--seeds` grew it.
+//! of the time the long stages will take. Split from `run` when `--seeds` grew it. The
+//! synthetic runs' epochs hold at least as many agents as the real runs' ([`crate::pipeline::budget`]).
 
 use super::{Checked, RunRequest, SideRun};
-use crate::data::{Dataset, WindowSet};
+use crate::data::{Dataset, Part, WindowSet};
 use crate::eval::MetricConfig;
 use crate::model::ModelName;
+use crate::pipeline::budget::agents_per_window;
 use crate::pipeline::cache::EvalCache;
 use crate::pipeline::job::{Plan, TrainData, TrainJob, status_counts, train_all};
 use crate::pipeline::progress::Progress;
-use crate::pipeline::{EvalSettings, PipelineError, Predictor, estimate};
+use crate::pipeline::{During, EvalSettings, PipelineError, Predictor, estimate};
 use crate::report::run::Side;
 
-/// Trains (or finds) every learned model's two runs. Returns them and the stage's detail line.
+/// The real split's mean agents per training window: what the synthetic runs' epochs are
+/// matched to (`None` when no model is learned, or the split has no window).
+pub(super) fn real_agents(req: &RunRequest, c: &Checked) -> Result<Option<f64>, PipelineError> {
+    if !req.models.iter().any(|m| m.is_learned()) {
+        return Ok(None);
+    }
+    let recs = c
+        .real
+        .load(&c.real_scene, Part::Train)
+        .during(|| format!("reading the training part of {}", c.real_scene))?;
+    Ok(agents_per_window(&recs))
+}
+
+/// Trains (or finds) every learned model's two runs, the synthetic ones' epochs raised to the
+/// agents of the real ones' (`real_agents` a window, [`real_agents`]). Returns them and the
+/// stage's detail line.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn train_stage(
     req: &RunRequest,
     c: &Checked,
     syn: &Dataset,
+    real_agents: Option<f64>,
     sets: &[WindowSet; 2],
     cfg: &MetricConfig,
     settings: &EvalSettings,
@@ -52,6 +70,7 @@ pub(super) fn train_stage(
                     fresh: req.fresh,
                     seed: None,
                     augment: Vec::new(),
+                    match_agents: (side == Side::Synthetic).then_some(real_agents).flatten(),
                 },
             )
         })
@@ -60,9 +79,7 @@ pub(super) fn train_stage(
         .iter()
         .map(|(_, _, job)| job.plan())
         .collect::<Result<_, _>>()?;
-    progress.line(estimate_line(
-        &jobs, &plans, sets, cfg, req, settings, workers,
-    )?);
+    progress.line(estimate_line(&plans, sets, cfg, req, settings, workers)?);
     progress.line(format!(
         "[3/6] train {} run{} ({} side by side)",
         jobs.len(),
@@ -88,7 +105,6 @@ pub(super) fn train_stage(
 /// The estimate printed before the long stages: the trainings still to do, and the
 /// evaluations not in the cache (those of runs still to train count as not cached).
 fn estimate_line(
-    jobs: &[(ModelName, Side, TrainJob)],
     plans: &[Plan],
     sets: &[WindowSet; 2],
     cfg: &MetricConfig,
@@ -110,11 +126,11 @@ fn estimate_line(
             }
         }
     };
-    for ((_, _, job), plan) in jobs.iter().zip(plans) {
+    for plan in plans {
         if plan.finished.is_none() {
             to_train += 1;
             let crowd = estimate::TrainCrowd::of(&plan.train_recs);
-            total += estimate::train_s(&job.config()?, &crowd);
+            total += estimate::train_s(&plan.cfg, &crowd);
             add_evals(None, true, &mut total);
         } else {
             let p = Predictor::open(&plan.dir)?;

@@ -1,5 +1,6 @@
 //! `report.md`, rendered from the typed report (every number in it is in `report.json`).
 
+use super::runs::runs_table;
 use super::{RunReport, Side};
 use crate::eval::{CRITICAL_RULE, ScoreRow};
 use crate::model::predict::Sampling;
@@ -171,77 +172,6 @@ fn stats_table(r: &RunReport) -> String {
                 st["rule"].as_str().unwrap_or("")
             );
         }
-    }
-    s
-}
-
-/// The terms the training loss adds to the NLL, as the config line says them ("" for the NLL
-/// alone).
-fn loss_terms(c: &crate::train::TrainConfig) -> String {
-    let mut terms = Vec::new();
-    if c.displacement_loss > 0.0 {
-        terms.push(format!("{} × displacement error (m)", c.displacement_loss));
-    }
-    if c.obstacle_loss > 0.0 {
-        terms.push(format!("{} × obstacle-margin depth (m)", c.obstacle_loss));
-    }
-    if terms.is_empty() {
-        String::new()
-    } else {
-        format!(", loss NLL + {}", terms.join(" + "))
-    }
-}
-
-fn runs_table(r: &RunReport) -> String {
-    if r.runs.is_empty() {
-        return "No learned model was run.\n".into();
-    }
-    let mut s = String::from(
-        "| model | trained on | dataset / split | run directory | epochs | best epoch | best val ADE m | ended |\n|---|---|---|---|---|---|---|---|\n",
-    );
-    for e in &r.runs {
-        s += &format!(
-            "| {} | {} | {} / {} | `{}` | {} | {} | {} | {} |\n",
-            e.model,
-            e.trained_on.name(),
-            e.dataset,
-            e.scene,
-            e.dir,
-            e.epochs_done,
-            e.best_epoch
-                .map(|b| b.to_string())
-                .unwrap_or_else(|| "–".into()),
-            fmt_opt(e.best_val_ade_m, 3),
-            e.finished.as_deref().unwrap_or("not finished")
-        );
-    }
-    if let Some(e) = r.runs.first() {
-        let c = &e.config;
-        s += &format!(
-            "\nPreset `{}`: {} epochs at most (patience {}), batch {} windows, {} training windows per epoch, {} validation windows, Adam lr {}{}, clipping at global norm {}, rotation augmentation {}, scheduled sampling {}{}{}; seed {}. Every run's full config, data digest, weights digest and training revision are in `report.json` (`runs`).\n",
-            c.preset.name(),
-            c.epochs,
-            c.patience,
-            c.batch_size,
-            c.train_windows_per_epoch
-                .map(|w| w.to_string())
-                .unwrap_or_else(|| "all".into()),
-            c.val_windows
-                .map(|w| w.to_string())
-                .unwrap_or_else(|| "all".into()),
-            c.lr,
-            c.lr_decay_to
-                .map(|f| format!(" decaying by a cosine to {f} × lr over the run"))
-                .unwrap_or_default(),
-            c.clip_global_norm,
-            c.rotate,
-            c.feed_predicted,
-            loss_terms(c),
-            c.weight_average
-                .map(|d| format!(", weights averaged (decay {d} per step)"))
-                .unwrap_or_default(),
-            c.seed
-        );
     }
     s
 }

@@ -8,6 +8,7 @@
 pub mod draws;
 pub mod figures;
 pub mod markdown;
+mod runs;
 
 use std::path::Path;
 
