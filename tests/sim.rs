@@ -162,7 +162,8 @@ fn agent_order_does_not_change_the_step() {
 fn same_seed_gives_the_same_bytes() {
     let path = root().join("scenarios/hotel_like.json");
     let text = std::fs::read_to_string(&path).unwrap();
-    let short = text.replace("\"duration_s\": 600", "\"duration_s\": 60");
+    let short = text.replace("\"duration_s\": 3600.0", "\"duration_s\": 60.0");
+    assert_ne!(short, text, "the scenario's duration was shortened");
     let sc = parse_scenario(&path, short.as_bytes()).unwrap();
     let a = dataset_files(&sc, &run(&sc));
     let b = dataset_files(&sc, &run(&sc));
