@@ -4,13 +4,14 @@ use std::path::{Path, PathBuf};
 
 use crate::util::{bench, root, stderr};
 
-/// A short copy of the shipped hotel_like scenario (600 s recorded: its test part holds a few
-/// dozen windows; the calibrated crowd's tracks are short) in `dir`, with `seed`.
+/// A short copy of the shipped hotel_like scenario (900 s recorded: its test part holds a few
+/// dozen windows, 40 at seed 7 and 32 at seed 8; at 600 s the steered crowd's seed 7 had none:
+/// no 20 frames with two walkers in view) in `dir`, with `seed`.
 fn short_scenario(dir: &Path, seed: u64) -> PathBuf {
     let text = std::fs::read_to_string(root().join("scenarios/hotel_like.json")).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
     v["seed"] = seed.into();
-    v["simulation"]["duration_s"] = 600.into();
+    v["simulation"]["duration_s"] = 900.into();
     v.as_object_mut().unwrap().remove("$schema");
     let p = dir.join("hotel_short.json");
     std::fs::write(&p, serde_json::to_string_pretty(&v).unwrap()).unwrap();
