@@ -293,5 +293,6 @@ pub fn draw_run(model: ModelName, r: &TrainedRun, p: &Predictor) -> DrawRun {
         epochs_done: r.state.epochs_done,
         best_epoch: r.state.best_epoch,
         best_val_ade_m: r.state.best_val_ade_m,
+        train_windows_per_epoch: r.info.config.train_windows_per_epoch,
     }
 }

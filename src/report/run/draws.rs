@@ -65,6 +65,12 @@ pub struct DrawRun {
     pub epochs_done: usize,
     pub best_epoch: Option<usize>,
     pub best_val_ade_m: Option<f64>,
+    /// Training windows per epoch: each draw's own count, the preset's raised to the real run's
+    /// agents where the draw's windows hold fewer ([`crate::pipeline::budget`]). `None`: every
+    /// training window (the `paper` preset), as also read from reports written before it was
+    /// recorded.
+    #[serde(default)]
+    pub train_windows_per_epoch: Option<usize>,
 }
 
 /// One (model, training side, test side) over the draws.
@@ -250,107 +256,44 @@ pub fn section(r: &RunReport) -> String {
             reference.join(", ")
         );
     }
+    s += &budget_line(&r.draws);
     s += "\nEvery draw's test set, cells and runs (weights digests included) are in `report.json` (`draws`).\n";
     s
 }
 
-/// The draws figure: per model, one dot per draw, on the real test set (beside constant
-/// velocity's figure and the run trained on real data) and on each draw's own test set.
-/// `None` with one draw.
-pub fn figure(
-    dir: &std::path::Path,
-    r: &RunReport,
-) -> Result<Option<crate::report::figures::FigureFile>, crate::report::ReportError> {
-    use crate::report::figures::dots::{DotPanel, DotPlot};
-    use crate::report::figures::{FigureFile, Swatch, model_color, render};
-    if r.draws.len() < 2 {
-        return Ok(None);
-    }
-    let n = r.draws.len();
-    let column = |test: Side, learned_only: bool| {
-        r.draw_spreads
-            .iter()
-            .filter(|s| s.test == test && (!learned_only || s.trained_on.is_some()))
-            .map(|s| (s.model.clone(), model_color(&s.model), s.ade_m.clone()))
-            .collect::<Vec<_>>()
+/// The training windows per epoch of every draw's runs: one number per draw when its models
+/// share it, else per model. Each draw has its own count, as the epoch is raised to the real
+/// run's agents from that draw's windows, so the preset line's synthetic figure is seed 7's.
+fn budget_line(draws: &[Draw]) -> String {
+    let count = |x: &DrawRun| {
+        x.train_windows_per_epoch
+            .map_or_else(|| "all".to_string(), |w| w.to_string())
     };
-    let real_cols = column(Side::Real, true);
-    let ticks = real_cols
+    let per_draw: Vec<String> = draws
         .iter()
-        .enumerate()
-        .filter_map(|(i, (m, _, _))| {
-            r.transfer
-                .iter()
-                .find(|t| &t.model == m)
-                .and_then(|t| t.cells[1][1].ade_m)
-                .map(|a| (i, a))
+        .filter(|d| !d.runs.is_empty())
+        .map(|d| {
+            let mut counts: Vec<String> = d.runs.iter().map(count).collect();
+            counts.dedup();
+            if counts.len() == 1 {
+                format!("seed {} {}", d.seed, counts[0])
+            } else {
+                let each: Vec<String> = d
+                    .runs
+                    .iter()
+                    .map(|x| format!("{} {}", x.model, count(x)))
+                    .collect();
+                format!("seed {} {}", d.seed, each.join(", "))
+            }
         })
-        .collect::<Vec<_>>();
-    let cvm_real = r
-        .transfer
-        .iter()
-        .find(|t| t.model == "cvm")
-        .and_then(|t| t.cells[0][1].ade_m);
-    let mut legend = Vec::new();
-    if !ticks.is_empty() {
-        legend.push((
-            "trained on real".to_string(),
-            Swatch::Line(plotters::style::BLACK),
-        ));
+        .collect();
+    if per_draw.is_empty() {
+        return String::new();
     }
-    if let Some(c) = cvm_real {
-        legend.push((
-            format!("cvm ({c:.2} m)"),
-            Swatch::Dashed(model_color("cvm")),
-        ));
-    }
-    let quick = if r.is_quick() {
-        " (quick: smoke test)"
-    } else {
-        ""
-    };
-    let plot = DotPlot {
-        title: format!(
-            "{}: ADE over {n} draws of the synthetic crowd (seeds {}–{}){quick}",
-            r.scenario.name,
-            r.draws[0].seed,
-            r.draws[n - 1].seed
-        ),
-        panels: vec![
-            DotPanel {
-                title: "tested on the real test set".into(),
-                y_label: "ADE (m)".into(),
-                categories: real_cols,
-                ticks,
-                lines: cvm_real
-                    .map(|c| vec![(model_color("cvm"), c)])
-                    .unwrap_or_default(),
-                legend,
-            },
-            DotPanel {
-                title: "tested on each draw's own test set".into(),
-                y_label: "ADE (m)".into(),
-                categories: column(Side::Synthetic, false),
-                ticks: Vec::new(),
-                lines: Vec::new(),
-                legend: Vec::new(),
-            },
-        ],
-    };
-    let stem = "draws".to_string();
-    render(&plot, dir, &stem)?;
-    Ok(Some(FigureFile {
-        stem,
-        title: format!("ADE over {n} draws of the synthetic crowd"),
-        caption: format!(
-            "One dot per draw (seeds {}, left to right in each column). Left: each learned model trained on a draw and tested on the real test set, beside the same model trained on real data (black tick) and constant velocity on the real test set (dashed). Right: every model on each draw's own test set, the learned ones trained on that draw. Deterministic ADE.",
-            r.draws
-                .iter()
-                .map(|d| d.seed.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-    }))
+    format!(
+        "\nTraining windows per epoch on each draw (the preset's, raised to the real run's agents where a draw's windows hold fewer): {}.\n",
+        per_draw.join("; ")
+    )
 }
 
 #[cfg(test)]
@@ -381,6 +324,32 @@ mod tests {
             ],
             runs: Vec::new(),
         }
+    }
+
+    #[test]
+    fn the_budget_line_gives_each_draws_windows_per_epoch() {
+        let run = |model: &str, w: Option<usize>| DrawRun {
+            model: model.into(),
+            dir: String::new(),
+            weights_sha256: String::new(),
+            training_revision: 1,
+            epochs_done: 4,
+            best_epoch: Some(4),
+            best_val_ade_m: None,
+            train_windows_per_epoch: w,
+        };
+        let mut a = draw(7, 0.3, 0.3);
+        a.runs = vec![run("hh", Some(4960)), run("hho", Some(4960))];
+        let mut b = draw(8, 0.3, 0.3);
+        b.runs = vec![run("hh", Some(5235)), run("hho", None)];
+        let line = budget_line(&[a.clone(), b]);
+        assert!(
+            line.contains("seed 7 4960; seed 8 hh 5235, hho all."),
+            "{line}"
+        );
+        // No runs (baselines only): no line.
+        a.runs.clear();
+        assert_eq!(budget_line(&[a]), "");
     }
 
     #[test]

@@ -476,6 +476,6 @@ pub fn draw_all(
     out.push(metrics_figure(dir, report)?);
     out.extend(training_figure(dir, report)?);
     out.push(crowd_figure(dir, data)?);
-    out.extend(super::draws::figure(dir, report)?);
+    out.extend(super::draws_figure::figure(dir, report)?);
     Ok(out)
 }

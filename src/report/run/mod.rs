@@ -6,6 +6,7 @@
 //! inputs give the same bytes (tested).
 
 pub mod draws;
+mod draws_figure;
 pub mod figures;
 pub mod markdown;
 mod runs;
