@@ -69,16 +69,32 @@ impl TrainCrowd {
 }
 
 /// Seconds of one training run (plus its validations), before early stopping, on a split of
-/// `crowd`'s training windows (an epoch is all of them unless the config caps it).
+/// `crowd`'s training windows: an epoch is all of them unless the config sets its size, and a
+/// set smaller than that size is passed over again until the epoch is full
+/// (`train::epoch`). Until 2026-12-24 this capped the epoch at the set's size, a leftover from
+/// before the fill: the eight trainings on four draws of the steered hotel_like (their epochs
+/// raised to 5 235–5 621 windows by `pipeline::budget`) were estimated at about 5 min and took
+/// 11 min 41 s.
 pub fn train_s(cfg: &TrainConfig, crowd: &TrainCrowd) -> f64 {
-    let per_epoch = cfg
-        .train_windows_per_epoch
-        .unwrap_or(crowd.windows)
-        .min(crowd.windows.max(1));
+    let per_epoch = if crowd.windows == 0 {
+        0
+    } else {
+        cfg.train_windows_per_epoch.unwrap_or(crowd.windows)
+    };
     let val = cfg.val_windows.unwrap_or(200) as f64 * 0.01;
-    let per_window = s_per_window(cfg.model, cfg.preset, crowd.mean_nodes_sq);
+    let per_window = TRAINING_SPEED * s_per_window(cfg.model, cfg.preset, crowd.mean_nodes_sq);
     cfg.epochs as f64 * (per_epoch as f64 * per_window + val) + 2.0
 }
+
+/// How long a training took on 2026-12-24 against [`s_per_window`]'s fit of 2026-12-17: the
+/// median over the 24 H-H and H-H-O runs of that day's `bench run` of hotel_like (twice, and
+/// `--seeds 5`) and zara_like (`--seeds 5`), two side by side with nothing else running, of the
+/// measured seconds (less validation) over the fit's: 0.417, every run within −38 % and +43 %
+/// of it, 20 of 24 within ±23 % (the real hotel and zara2 splits, mean nodes² 1148 and 1363,
+/// and the synthetic ones, 175–273, alike: the fit's shape holds, the machine or the code
+/// became faster). S-RNN and Social Attention were not measured again and are scaled alike.
+/// The estimates of a day at the fit's speed are about 2.4× these.
+const TRAINING_SPEED: f64 = 0.42;
 
 /// Seconds to evaluate a learned model on `set` under `settings`, one thread: the rollouts
 /// cost about the padded agent pairs times the rollouts (the mean rollout, the teacher-forced
@@ -187,7 +203,7 @@ pub fn table_line(req: &TableRequest) -> Result<String, PipelineError> {
         }
     }
     Ok(format!(
-        "estimated time: about {} on {} core{} ({to_train} training run{} and {to_eval} of {} evaluations to do; rates of the 2-core development machine on 2026-12-17; a slower or busier machine takes longer)",
+        "estimated time: about {} on {} core{} ({to_train} training run{} and {to_eval} of {} evaluations to do; training rates of the 2-core development machine on 2026-12-24; a slower or busier machine takes longer)",
         human(total / workers),
         workers,
         if workers > 1.0 { "s" } else { "" },
@@ -224,6 +240,24 @@ mod tests {
             train_s(&paper, &c)
         });
         assert!(small.is_finite() && large > 1.9 * small, "{small} {large}");
+    }
+
+    #[test]
+    fn a_set_smaller_than_the_epoch_is_estimated_at_the_full_epoch() {
+        // The epoch fill trains on the config's windows per epoch whatever the set's size.
+        let mut hh = TrainConfig::preset(Preset::Default, ModelName::Hh).unwrap();
+        hh.train_windows_per_epoch = Some(4800);
+        let crowd = |windows| TrainCrowd {
+            windows,
+            mean_nodes_sq: 20.0,
+        };
+        assert_eq!(train_s(&hh, &crowd(1100)), train_s(&hh, &crowd(9000)));
+        // Nothing to train on: the validations and the fixed part only.
+        let val_only = hh.epochs as f64 * (hh.val_windows.unwrap_or(200) as f64 * 0.01) + 2.0;
+        assert_eq!(train_s(&hh, &crowd(0)), val_only);
+        // Without a size an epoch is every window once.
+        hh.train_windows_per_epoch = None;
+        assert!(train_s(&hh, &crowd(1100)) < train_s(&hh, &crowd(9000)));
     }
 
     #[test]

@@ -142,7 +142,7 @@ fn estimate_line(
         add_evals(Some(&p), false, &mut total);
     }
     Ok(format!(
-        "estimated time: about {} ({to_train} training run{} and {to_eval} evaluation{} to do, {workers} side by side; rates of the 2-core development machine on 2026-12-17; a slower or busier machine takes longer){}",
+        "estimated time: about {} ({to_train} training run{} and {to_eval} evaluation{} to do, {workers} side by side; training rates of the 2-core development machine on 2026-12-24; a slower or busier machine takes longer){}",
         estimate::human(total / workers.max(1) as f64),
         if to_train == 1 { "" } else { "s" },
         if to_eval == 1 { "" } else { "s" },
