@@ -230,8 +230,11 @@ mod tests {
         let ratio = |c: &TrainConfig| train_s(c, &crowd(1363.0)) / train_s(c, &crowd(155.0));
         assert!((2.5..4.5).contains(&ratio(&srnn)), "{}", ratio(&srnn));
         assert!((3.0..4.5).contains(&ratio(&hho)), "{}", ratio(&hho));
+        // Scaled to 2026-12-24 ([`TRAINING_SPEED`]): H-H-O on zara2's split took 117.5 s
+        // (`bench run` of zara_like) and 120.7 s (the hh + hho table) that day; the estimate
+        // is 145 s, within the scaled fit's spread.
         let zara2 = train_s(&hho, &crowd(1363.0));
-        assert!((300.0..360.0).contains(&zara2), "{zara2}");
+        assert!((110.0..160.0).contains(&zara2), "{zara2}");
         // The paper preset trains on every window: a finite estimate that grows with them.
         let paper = TrainConfig::preset(Preset::Paper, ModelName::Hho).unwrap();
         let (small, large) = (train_s(&paper, &crowd(155.0)), {
