@@ -265,18 +265,14 @@ pub fn section(r: &RunReport) -> String {
 /// share it, else per model. Each draw has its own count, as the epoch is raised to the real
 /// run's agents from that draw's windows, so the preset line's synthetic figure is seed 7's.
 fn budget_line(draws: &[Draw]) -> String {
-    let count = |x: &DrawRun| {
-        x.train_windows_per_epoch
-            .map_or_else(|| "all".to_string(), |w| w.to_string())
-    };
+    let count = |x: &DrawRun| super::runs::windows_text(x.train_windows_per_epoch);
     let per_draw: Vec<String> = draws
         .iter()
         .filter(|d| !d.runs.is_empty())
         .map(|d| {
-            let mut counts: Vec<String> = d.runs.iter().map(count).collect();
-            counts.dedup();
-            if counts.len() == 1 {
-                format!("seed {} {}", d.seed, counts[0])
+            let first = d.runs[0].train_windows_per_epoch;
+            if d.runs.iter().all(|x| x.train_windows_per_epoch == first) {
+                format!("seed {} {}", d.seed, count(&d.runs[0]))
             } else {
                 let each: Vec<String> = d
                     .runs

@@ -84,9 +84,12 @@ pub(super) fn runs_table(r: &RunReport) -> String {
 
 /// A run's training windows per epoch ("all" when the preset trains on every window).
 fn windows(c: &crate::train::TrainConfig) -> String {
-    c.train_windows_per_epoch
-        .map(|w| w.to_string())
-        .unwrap_or_else(|| "all".into())
+    windows_text(c.train_windows_per_epoch)
+}
+
+/// Training windows per epoch as the report writes them: the count, or "all" without one.
+pub(super) fn windows_text(w: Option<usize>) -> String {
+    w.map(|w| w.to_string()).unwrap_or_else(|| "all".into())
 }
 
 /// The clause saying that the synthetic runs' epochs were raised to the real runs' agents
