@@ -17,23 +17,25 @@ use crate::train::{Preset, TrainConfig};
 
 /// Seconds per training window of one run while another runs beside it, at `default`: a fixed
 /// part (the 20 steps of per-op overhead) plus a part per squared node count (the pairwise
-/// edges). Least-squares fits (of the whole runs' seconds, validation included) to the
-/// trainings of the five leave-one-out splits (4 epochs × 1200 windows, 2 shards) on
-/// 2026-12-17, at the development machine's usual speed: H-H and H-H-O from the hh + hho table
-/// from empty runs (2 jobs side by side, one thread each; eth, hotel, zara1, zara2, univ: H-H
-/// 235.5, 257.6, 268.9, 281.2, 63.7 s, fitted 238–289 and 67 s; H-H-O 269.7–330.5 and 83.3 s,
-/// fitted 275–332 and 85 s), S-RNN and Social Attention from the eight-model table's runs (one
-/// after another on two threads, which took about as long as a run beside another on one:
-/// H-H there 228.2–276.9 s; S-RNN 174.3–312.9 and 56.5 s, Social Attention 358.9–505.9 and
-/// 40.5 s, both far from a line: ±25 %). The previous fit, to the slow hours of the same day
-/// (the machine ran about 3× slower), gave estimates 2–2.5× these (`bench run` said 16 min for a
-/// run of 6 min 46 s).
+/// edges). Least-squares fits (of the relative error of the whole runs' seconds, validation
+/// included) to the trainings of 2026-12-24 on the 2-core development machine, two side by side
+/// on one thread each, nothing else running: all 30 of the eight-model table from empty runs
+/// (`bench table --models srnn,social_attention,hh,hho,hh_cv,hho_cv,cvm,linear`, 23 min 15 s;
+/// 4 epochs × 1200 windows of the five leave-one-out splits, mean nodes² 154.8 (univ) to
+/// 1363.4 (zara2)), and for H-H and H-H-O also the 24 of that day's `bench run`s of hotel_like
+/// and zara_like (the real hotel and zara2 splits, and synthetic crowds at 2019–5621 windows per
+/// epoch, nodes² 175–273). The CV-origin heads share their plain head's rates (within 9 % of
+/// them in the table). Against the table's runs the fit is within 6 % for S-RNN and Social
+/// Attention and within −3…+9 % for the others on the four dense splits (univ's short runs
+/// +17…+28 %); the `bench run`s' real-split runs took 18–30 % longer than it says, beside a
+/// synthetic run. The fit before, of 2026-12-17 scaled by the H-H/H-H-O runs of 2026-12-24, had
+/// Social Attention at twice its time and said about 39 min for that table.
 fn s_per_window(model: ModelName, preset: Preset, mean_nodes_sq: f64) -> f64 {
     let (fixed, per_node_sq) = match model {
-        ModelName::Srnn => (0.0080, 3.1e-5),
-        ModelName::SocialAttention => (0.0, 7.0e-5),
-        ModelName::Hh | ModelName::HhCv => (0.0060, 3.82e-5),
-        _ => (0.0091, 4.26e-5),
+        ModelName::Srnn => (0.0002, 1.19e-5),
+        ModelName::SocialAttention => (0.0008, 1.29e-5),
+        ModelName::Hh | ModelName::HhCv => (0.0022, 1.32e-5),
+        _ => (0.0037, 1.43e-5),
     };
     let s = fixed + per_node_sq * mean_nodes_sq;
     match preset {
@@ -82,29 +84,19 @@ pub fn train_s(cfg: &TrainConfig, crowd: &TrainCrowd) -> f64 {
         cfg.train_windows_per_epoch.unwrap_or(crowd.windows)
     };
     let val = cfg.val_windows.unwrap_or(200) as f64 * 0.01;
-    let per_window = TRAINING_SPEED * s_per_window(cfg.model, cfg.preset, crowd.mean_nodes_sq);
+    let per_window = s_per_window(cfg.model, cfg.preset, crowd.mean_nodes_sq);
     cfg.epochs as f64 * (per_epoch as f64 * per_window + val) + 2.0
 }
-
-/// How long a training took on 2026-12-24 against [`s_per_window`]'s fit of 2026-12-17: the
-/// median over the 24 H-H and H-H-O runs of that day's `bench run` of hotel_like (twice, and
-/// `--seeds 5`) and zara_like (`--seeds 5`), two side by side with nothing else running, of the
-/// measured seconds (less validation) over the fit's: 0.417, every run within −38 % and +43 %
-/// of it, 20 of 24 within ±23 % (the real hotel and zara2 splits, mean nodes² 1148 and 1363,
-/// and the synthetic ones, 175–273, alike: the fit's shape holds, the machine or the code
-/// became faster). S-RNN and Social Attention were not measured again and are scaled alike.
-/// The estimates of a day at the fit's speed are about 2.4× these.
-const TRAINING_SPEED: f64 = 0.42;
 
 /// Seconds to evaluate a learned model on `set` under `settings`, one thread: the rollouts
 /// cost about the padded agent pairs times the rollouts (the mean rollout, the teacher-forced
 /// NLL pass, and the sampled ones when they are drawn step by step; samples drawn around the
-/// mean rollout cost next to nothing). The coefficients were fitted
-/// at full speed (univ's 947 windows at 30 samples took 532–650 s on 2026-12-12) and are scaled
-/// by [`SLOW_DAY`] to the slow day of 2026-12-17 (univ: hh 2327 s, hho 2511 s, S-RNN 3303 s,
-/// Social Attention 3368 s, the CV-origin heads 1478–1712 s). Checked on the eight-model
-/// table of the same day's usual speed (samples drawn around the mean): univ's evaluations
-/// took 95–167 s, estimated 170 s; zara2's 921 windows are estimated at 28 s.
+/// mean rollout cost next to nothing). The coefficients were fitted on 2026-12-12 (univ's 947
+/// windows at 30 samples drawn step by step took 532–650 s), and on 2026-12-24 the
+/// around-the-mean evaluations of the eight-model table took what they say: univ (723 596
+/// agent pairs) 36.1–41.6 s, estimated 42 s; zara2 2.4–3.4 s, estimated 7 s. Until then they
+/// were scaled by 4 for the slow machine of 2026-12-17 (univ then 95–167 s, estimated 170 s),
+/// four times what the machine of 2026-12-24 takes.
 pub fn eval_s(set: &WindowSet, settings: &EvalSettings, learned: bool) -> f64 {
     members_eval_s(set, settings, usize::from(learned))
 }
@@ -124,15 +116,8 @@ pub fn members_eval_s(set: &WindowSet, settings: &EvalSettings, members: usize) 
         (Sampling::AroundMean, 1) => 2,
         (Sampling::AroundMean, k) => k,
     } as f64;
-    SLOW_DAY * (1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3)
+    1.0 + pairs as f64 * rollouts * 2.6e-5 + set.windows.len() as f64 * rollouts * 2e-3
 }
-
-/// About how much longer a learned evaluation took on the slow day of 2026-12-17 than at the
-/// 2026-12-12 rate (univ: 3.6–6.3× for the learned models, 2.3–3.2× for the CV-origin heads,
-/// with other jobs beside them; 4 is a round middle). Kept: the around-the-mean evaluations of
-/// the usual speed land within it (see [`eval_s`]). The baselines' evaluations take seconds
-/// and are not scaled.
-const SLOW_DAY: f64 = 4.0;
 
 /// Minutes and seconds, for people.
 pub fn human(s: f64) -> String {
@@ -220,21 +205,20 @@ mod tests {
     fn a_training_split_of_denser_windows_is_estimated_slower() {
         let srnn = TrainConfig::preset(Preset::Default, ModelName::Srnn).unwrap();
         let hho = TrainConfig::preset(Preset::Default, ModelName::Hho).unwrap();
-        // univ's split against zara2's (mean nodes² 155 and 1363, 2026-12-17): H-H-O took
-        // 83.3 and 330.5 s beside another run (4 epochs × 1200 windows), S-RNN 56.5 and 174.3 s
-        // (alone, on two threads), so both are about 3–4× slower on the denser split.
+        // univ's split against zara2's (mean nodes² 155 and 1363): in the eight-model table of
+        // 2026-12-24 (4 epochs × 1200 windows, beside another run) H-H-O took 32.9 and 123.5 s,
+        // S-RNN 19.9 and 88.2 s, so both are about 4× slower on the denser split.
         let crowd = |n2: f64| TrainCrowd {
             windows: 2000,
             mean_nodes_sq: n2,
         };
         let ratio = |c: &TrainConfig| train_s(c, &crowd(1363.0)) / train_s(c, &crowd(155.0));
-        assert!((2.5..4.5).contains(&ratio(&srnn)), "{}", ratio(&srnn));
+        assert!((3.5..5.5).contains(&ratio(&srnn)), "{}", ratio(&srnn));
         assert!((3.0..4.5).contains(&ratio(&hho)), "{}", ratio(&hho));
-        // Scaled to 2026-12-24 ([`TRAINING_SPEED`]): H-H-O on zara2's split took 117.5 s
-        // (`bench run` of zara_like) and 120.7 s (the hh + hho table) that day; the estimate
-        // is 145 s, within the scaled fit's spread.
+        // H-H-O on zara2's split took 117.5 s (`bench run` of zara_like), 120.7 s (the hh + hho
+        // table) and 123.5 s (the eight-model table) on 2026-12-24; the estimate is 121 s.
         let zara2 = train_s(&hho, &crowd(1363.0));
-        assert!((110.0..160.0).contains(&zara2), "{zara2}");
+        assert!((110.0..135.0).contains(&zara2), "{zara2}");
         // The paper preset trains on every window: a finite estimate that grows with them.
         let paper = TrainConfig::preset(Preset::Paper, ModelName::Hho).unwrap();
         let (small, large) = (train_s(&paper, &crowd(155.0)), {
