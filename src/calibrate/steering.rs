@@ -33,16 +33,19 @@
 //! copies of zara_like and calibrated/zara1 raised the sum of the eight on most seeds
 //! (zara_like 1.318–1.512 → 1.361–1.791 at 0.3 s; zara1 1.060–1.129 → 1.297–1.311).
 //!
-//! **Why it is off by default.** Calibrated with it, hotel took τ 0.3 s and V0 2.5 m²/s²: every
-//! distance within 0.25 on seeds 7, 8 and 9. But H-H and H-H-O trained on that crowd did worse
-//! on real data (`bench run --seeds 5`, deterministic ADE on the real hotel test set, median of
-//! the five draws: H-H 0.416 m against 0.261 m on the shipped crowd, H-H-O 0.293 against 0.255 m;
-//! on the hotel split's validation parts, the other scenes, the same runs' H-H 1.234 against
-//! 0.587 m and H-H-O 0.917 against 0.600 m), and so did the crowds at τ 0.5 s with V0 1.5 and at
-//! τ 0.4 s with V0 1.5 (README, "The repulsion's steering"). Trained twice as long (`--preset
-//! long`) the gap narrows but stays (H-H 0.287 against 0.247 m, H-H-O 0.252 against 0.243 m).
-//! Closer statistics did not make
-//! better training data, so the shipped scenes keep Helbing & Molnár's τ and V0.
+//! **Hotel's crowd is written with it; why it is off by default.** Calibrated with it, hotel
+//! took τ 0.3 s and V0 2.5 m²/s²: every distance within 0.25 on seeds 7, 8 and 9. At the
+//! preset's 1200 synthetic windows per epoch H-H and H-H-O trained on that crowd did worse on
+//! real data (`bench run --seeds 5`, deterministic ADE on the real hotel test set, median of
+//! the five draws: H-H 0.416 m against 0.261 m on the crowd before, H-H-O 0.293 against
+//! 0.255 m; on the hotel split's validation parts, the other scenes, the same runs' H-H 1.234
+//! against 0.587 m and H-H-O 0.917 against 0.600 m), and so did the crowds at τ 0.5 s with V0
+//! 1.5 and at τ 0.4 s with V0 1.5. That was the budget, not the crowd: its windows hold a
+//! quarter of the real split's agents, and with the synthetic epoch raised to the real run's
+//! agents (`pipeline::budget`, 2026-12-24) the steered crowd's models score 0.238 (H-H) and
+//! 0.230 m (H-H-O), the crowd before 0.233 and 0.237 m; so `hotel_like` is written with it
+//! (docs/calibration.md, "The repulsion's steering"). It stays off by default because it
+//! searches only scenes that walk with the repulsion, and of the shipped ones that is hotel's.
 
 use serde::Serialize;
 

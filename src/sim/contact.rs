@@ -166,7 +166,7 @@ fn push_apart(
 /// past the tolerance move, so a run whose discs never were changes nowhere; one that was,
 /// only between steps (deep after the physics step, then freed by the pairs' separation, or on
 /// the step it left the scene), gets other tracks. In the shipped scenes none was (their files
-/// came out the same bytes, README "The overlap bound").
+/// came out the same bytes, docs/performance.md, "The overlap bound").
 pub fn push_out_of_obstacles(
     pos: &mut [V2],
     radius: &[f64],

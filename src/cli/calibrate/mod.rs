@@ -59,9 +59,10 @@ pub struct CalibrateArgs {
     pub bursts: bool,
     /// Also search the repulsion's relaxation time and strength (`social_force.tau_s`,
     /// `ped_v0_m2_s2`) after the waves, where the scene walks with the repulsion. Off by
-    /// default: on hotel it brought every crowd distance within 0.25 on three seeds, but the
-    /// learned models trained on the steered crowd did worse on real data, the real test set
-    /// and the validation parts alike (README, "The repulsion's steering").
+    /// default: of the shipped scenes it changed hotel's only, which `hotel_like` is written
+    /// with (every crowd distance within 0.25 on three seeds; its models transfer as well as
+    /// the unsteered crowd's once the synthetic epochs are raised; docs/calibration.md, "The
+    /// repulsion's steering").
     #[arg(long)]
     pub steering: bool,
     /// Also write the measurements, the fit and the statistics as JSON here.
