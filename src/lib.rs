@@ -21,6 +21,7 @@ pub mod error;
 pub mod eval;
 pub mod fsutil;
 pub mod geometry;
+pub mod machine;
 pub mod model;
 pub mod parallel;
 pub mod pipeline;

@@ -104,6 +104,17 @@ fn run_report_caches_and_determinism() {
         assert!(cell["ade_m"].as_f64().is_some(), "{hho}");
     }
     assert!(doc["provenance"]["git_commit"].is_string());
+    // The CPU is recorded beside the figures (they depend on it: crate::machine), in the
+    // report and in every run's run.json.
+    let cpu = &doc["provenance"]["cpu"];
+    assert!(
+        cpu["model"].is_string() && cpu["features"].is_array(),
+        "{cpu}"
+    );
+    let run_dir = d.join(doc["runs"][0]["dir"].as_str().unwrap());
+    let info: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run_dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(&info["cpu"], cpu, "{info}");
     // One draw: no draws section, and the summary says it is one sample.
     assert!(doc.get("draws").is_none() && doc.get("draw_spreads").is_none());
     assert_eq!(doc["runs"][0]["training_revision"], 1);

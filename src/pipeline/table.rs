@@ -274,6 +274,7 @@ pub fn table(req: &TableRequest, progress: &Progress) -> Result<TableReport, Pip
         jobs_side_by_side: workers,
         wall_s: started.elapsed().as_secs_f64(),
         augment,
+        cpu: Some(crate::machine::Cpu::this_machine()),
         rows,
     })
 }

@@ -60,6 +60,10 @@ pub struct TableReport {
     /// (`bench table --augment`; absent when none).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub augment: BTreeMap<String, Vec<String>>,
+    /// The CPU the table was computed on ([`crate::machine`]; absent in tables written before
+    /// 2026-12-24). Each run's own `run.json` says the CPU it was trained on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cpu: Option<crate::machine::Cpu>,
     pub rows: Vec<ScoreRow>,
 }
 
@@ -133,6 +137,10 @@ impl TableReport {
         out += "ADE/FDE in metres. Each scene's column scores the test part of that scene's leave-one-scene-out split:\n\n";
         for t in &self.test_sets {
             out += &format!("- {t}\n");
+        }
+        if let Some(cpu) = &self.cpu {
+            // The learned figures depend on the CPU (crate::machine).
+            out += &format!("\nComputed on CPU {}.\n", cpu.describe());
         }
         if !self.augment.is_empty() {
             out += "\nThe learned rows were trained on each split's train part plus the train parts of (`bench table --augment`; a crowd fitted to the held-out scene is left out of that scene's runs):\n\n";

@@ -56,6 +56,10 @@ pub struct RunInfo {
     /// for a run on its split alone). The data digest covers their recordings too.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub augment: Vec<String>,
+    /// The CPU the run was started on ([`crate::machine`]: weights depend on it; absent in runs
+    /// written before 2026-12-24). Not compared on `--resume`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cpu: Option<crate::machine::Cpu>,
 }
 
 /// One epoch of the loss curve.

@@ -49,6 +49,7 @@ pub(super) fn run_info(
         input_scale,
         training_revision: super::REVISION,
         augment: opts.augment.clone(),
+        cpu: Some(crate::machine::Cpu::this_machine()),
     })
 }
 

@@ -240,6 +240,7 @@ fn provenance(req: &RunRequest, c: &Checked) -> Provenance {
         sample_seed: req.sample_seed,
         synthetic_dataset: c.synthetic_dir.display().to_string(),
         real_dataset: c.real.root.display().to_string(),
+        cpu: Some(crate::machine::Cpu::this_machine()),
     }
 }
 

@@ -312,11 +312,15 @@ pub fn markdown(r: &RunReport) -> String {
     s += &runs_table(r);
     let p = &r.provenance;
     s += &format!(
-        "\n## Provenance\n\n- crowdbench {} (git {}), burn backend `{}`, {} cores\n- scenario `{}`, sha256 `{}`, seed {}\n- synthetic dataset `{}`; real dataset `{}`\n- preset `{}`; models {}; sample seed {}\n- test sets: {}\n",
+        "\n## Provenance\n\n- crowdbench {} (git {}), burn backend `{}`, {} cores{}\n- scenario `{}`, sha256 `{}`, seed {}\n- synthetic dataset `{}`; real dataset `{}`\n- preset `{}`; models {}; sample seed {}\n- test sets: {}\n",
         p.crowdbench_version,
         p.git_commit,
         p.backend,
         p.cores,
+        p.cpu
+            .as_ref()
+            .map(|c| format!("; CPU {}", c.describe()))
+            .unwrap_or_default(),
         r.scenario.file,
         r.scenario.sha256,
         r.scenario.seed,

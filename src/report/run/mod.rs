@@ -68,6 +68,10 @@ pub struct Provenance {
     pub sample_seed: u64,
     pub synthetic_dataset: String,
     pub real_dataset: String,
+    /// The CPU the report was made on ([`crate::machine`]; absent in reports written before
+    /// 2026-12-24).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cpu: Option<crate::machine::Cpu>,
 }
 
 /// A test set of the report.
