@@ -45,14 +45,29 @@ impl Cpu {
         )
     }
 
-    /// The CPU this process runs on.
+    /// The CPU this process runs on (read once per process).
     pub fn this_machine() -> Cpu {
-        Cpu {
+        static THIS: std::sync::OnceLock<Cpu> = std::sync::OnceLock::new();
+        THIS.get_or_init(|| Cpu {
             model: model_name(&std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default()),
             features: features(),
             caches: caches(std::path::Path::new("/sys/devices/system/cpu/cpu0/cache")),
-        }
+        })
+        .clone()
     }
+}
+
+/// What a reused or resumed run's line adds when it was started on another CPU than `here`:
+/// its weights may differ in their last bits from a run trained here (the module doc). Nothing
+/// when the CPUs are the same, or the run did not record one (runs before 2026-12-24).
+pub fn other_cpu_note(recorded: Option<&Cpu>, here: &Cpu) -> Option<String> {
+    let recorded = recorded?;
+    (recorded != here).then(|| {
+        format!(
+            "; started on another CPU, {}, so a run trained here may differ in the last bits",
+            recorded.describe()
+        )
+    })
 }
 
 /// The first `model name` of a `/proc/cpuinfo` text.
@@ -134,7 +149,25 @@ fn caches(dir: &std::path::Path) -> Vec<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::{caches, model_name};
+    use super::{Cpu, caches, model_name, other_cpu_note};
+
+    #[test]
+    fn a_run_from_another_cpu_says_so() {
+        let here = Cpu {
+            model: "AMD EPYC".into(),
+            features: vec!["avx2".into(), "fma".into(), "avx512f".into()],
+            caches: vec!["L2 1024K".into()],
+        };
+        let mut there = here.clone();
+        there.features.pop();
+        assert_eq!(other_cpu_note(Some(&here), &here), None);
+        assert_eq!(other_cpu_note(None, &here), None);
+        let note = other_cpu_note(Some(&there), &here).unwrap();
+        assert!(
+            note.contains("another CPU, AMD EPYC (avx2, fma; caches L2 1024K)"),
+            "{note}"
+        );
+    }
 
     #[test]
     fn the_model_name_is_the_first_of_cpuinfo() {

@@ -401,8 +401,15 @@ pub fn status_counts<'a>(runs: impl Iterator<Item = &'a TrainedRun> + Clone) -> 
 /// The one-line summary of a run, as `bench train` prints it.
 pub fn summary_line(job: &TrainJob, run: &TrainedRun) -> String {
     let s = &run.state;
+    let other_cpu = match run.status {
+        RunStatus::Trained => None,
+        RunStatus::Reused | RunStatus::Resumed => crate::machine::other_cpu_note(
+            run.info.cpu.as_ref(),
+            &crate::machine::Cpu::this_machine(),
+        ),
+    };
     format!(
-        "{}: {} ({} epochs, {}; best epoch {} val ADE {}{}){}; run in {}",
+        "{}: {} ({} epochs, {}; best epoch {} val ADE {}{}){}; run in {}{}",
         job.label(),
         run.status.name(),
         s.epochs_done,
@@ -419,6 +426,7 @@ pub fn summary_line(job: &TrainJob, run: &TrainedRun) -> String {
         run.train_s
             .map(|t| format!(" in {t:.1} s"))
             .unwrap_or_default(),
-        run.dir.display()
+        run.dir.display(),
+        other_cpu.unwrap_or_default()
     )
 }
