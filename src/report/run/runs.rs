@@ -38,7 +38,7 @@ pub(super) fn runs_table(r: &RunReport) -> String {
             e.dataset,
             e.scene,
             e.dir,
-            windows(&e.config),
+            windows_text(e.config.train_windows_per_epoch),
             e.epochs_done,
             e.best_epoch
                 .map(|b| b.to_string())
@@ -60,7 +60,7 @@ pub(super) fn runs_table(r: &RunReport) -> String {
             c.epochs,
             c.patience,
             c.batch_size,
-            windows(c),
+            windows_text(c.train_windows_per_epoch),
             synthetic_budget(r, c),
             c.val_windows
                 .map(|w| w.to_string())
@@ -82,12 +82,8 @@ pub(super) fn runs_table(r: &RunReport) -> String {
     s
 }
 
-/// A run's training windows per epoch ("all" when the preset trains on every window).
-fn windows(c: &crate::train::TrainConfig) -> String {
-    windows_text(c.train_windows_per_epoch)
-}
-
-/// Training windows per epoch as the report writes them: the count, or "all" without one.
+/// Training windows per epoch as the report writes them: the count, or "all" when the preset
+/// trains on every window.
 pub(super) fn windows_text(w: Option<usize>) -> String {
     w.map(|w| w.to_string()).unwrap_or_else(|| "all".into())
 }
@@ -102,7 +98,7 @@ fn synthetic_budget(r: &RunReport, preset: &crate::train::TrainConfig) -> String
     match scaled {
         Some(e) => format!(
             " on the real split and {} on the synthetic one (its windows hold fewer agents, so its epoch is raised to as many agents as the real one's: the preset's windows times the real training windows' mean agent count over the synthetic ones')",
-            windows(&e.config)
+            windows_text(e.config.train_windows_per_epoch)
         ),
         None => String::new(),
     }
