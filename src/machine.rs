@@ -2,14 +2,17 @@
 //! `table.json`).
 //!
 //! Why: the same commit, seed and config give bit-identical weights on one machine (tested),
-//! but not on another. On 2026-12-24 every learned row of the eight-model table differed from
-//! the committed references of 2026-12-17 to 2026-12-22 on four of the five splits, by at most
-//! 0.0044 m of ADE, while the commit that had trained those references, rebuilt that day, wrote
-//! the new bytes: the host under the workspace had changed (README, "Measured (learned
-//! models)"). Code in the dependency tree chooses its path by the CPU at run time (the `gemm`
-//! crate behind burn's flex backend reads the cache sizes with `cpuid` to size its blocks;
-//! glibc picks `expf` by the CPU's features), so the CPU is part of what a result depends on,
-//! and a result that does not say which CPU made it cannot be told apart from a change of code.
+//! but until the gemm patch below they did not on another. On 2026-12-24 every learned row of
+//! the eight-model table differed from the committed references of 2026-12-17 to 2026-12-22 on
+//! four of the five splits, by at most 0.0044 m of ADE, while the commit that had trained those
+//! references, rebuilt that day, wrote the new bytes: the host under the workspace had changed
+//! (README, "Measured (learned models)"). The cause was found the same day: the `gemm` crate
+//! behind burn's flex backend sizes the block of a product's summed dimension from the host's
+//! level-1 cache, so the weight gradients were summed in another order. That cache is now
+//! pinned (`vendor/gemm-common/CROWDBENCH.md`); a 32 KiB 8-way setting reproduced a table of
+//! 2026-12-18 to the last bit. What still chooses its path by the CPU at run time is gemm's
+//! kernel (FMA, else scalar; its AVX-512 kernels are not built) and glibc's `expf` (by the same
+//! features), so the CPU stays part of what a result depends on and is recorded.
 //!
 //! What is recorded: the model name, the SIMD features that such dispatch looks at, and the
 //! cache sizes, as the operating system reports them (Linux: `/proc/cpuinfo` and
@@ -57,17 +60,30 @@ impl Cpu {
     }
 }
 
-/// What a reused or resumed run's line adds when it was started on another CPU than `here`:
-/// its weights may differ in their last bits from a run trained here (the module doc). Nothing
-/// when the CPUs are the same, or the run did not record one (runs before 2026-12-24).
+/// What a reused or resumed run's line adds when it was started on a CPU whose run-time dispatch
+/// differs from `here`'s (other features, or another architecture): its weights may differ in
+/// their last bits from a run trained here (the module doc). Nothing when the dispatch is the
+/// same (another model or other caches: the cache gemm blocks by is pinned), or the run did not
+/// record a CPU (runs before 2026-12-24).
 pub fn other_cpu_note(recorded: Option<&Cpu>, here: &Cpu) -> Option<String> {
     let recorded = recorded?;
-    (recorded != here).then(|| {
+    (dispatch_features(recorded) != dispatch_features(here)).then(|| {
         format!(
             "; started on another CPU, {}, so a run trained here may differ in the last bits",
             recorded.describe()
         )
     })
+}
+
+/// The features that choose a path at run time: all that are recorded but `avx512f`, which
+/// nothing in this build dispatches on (gemm's AVX-512 kernels sit behind its `x86-v4` feature,
+/// not enabled).
+fn dispatch_features(cpu: &Cpu) -> Vec<&str> {
+    cpu.features
+        .iter()
+        .map(String::as_str)
+        .filter(|f| *f != "avx512f")
+        .collect()
 }
 
 /// The first `model name` of a `/proc/cpuinfo` text.
@@ -158,13 +174,21 @@ mod tests {
             features: vec!["avx2".into(), "fma".into(), "avx512f".into()],
             caches: vec!["L2 1024K".into()],
         };
-        let mut there = here.clone();
-        there.features.pop();
         assert_eq!(other_cpu_note(Some(&here), &here), None);
         assert_eq!(other_cpu_note(None, &here), None);
+        // Another model, other caches, no AVX-512: the same dispatch, so the same weights.
+        let same_dispatch = Cpu {
+            model: "Intel Xeon".into(),
+            features: vec!["avx2".into(), "fma".into()],
+            caches: vec!["L1d 32K".into(), "L2 256K".into()],
+        };
+        assert_eq!(other_cpu_note(Some(&same_dispatch), &here), None);
+        // No FMA: gemm's scalar kernel and glibc's other expf.
+        let mut there = here.clone();
+        there.features.remove(1);
         let note = other_cpu_note(Some(&there), &here).unwrap();
         assert!(
-            note.contains("another CPU, AMD EPYC (avx2, fma; caches L2 1024K)"),
+            note.contains("another CPU, AMD EPYC (avx2, avx512f; caches L2 1024K)"),
             "{note}"
         );
     }
