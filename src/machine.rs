@@ -9,8 +9,8 @@
 //! (README, "Measured (learned models)"). The cause was found the same day: the `gemm` crate
 //! behind burn's flex backend sizes the block of a product's summed dimension from the host's
 //! level-1 cache, so the weight gradients were summed in another order. That cache is now
-//! pinned (`vendor/gemm-common/CROWDBENCH.md`); a 32 KiB 8-way setting reproduced a table of
-//! 2026-12-18 to the last bit. What still chooses its path by the CPU at run time is gemm's
+//! pinned (`vendor/gemm-common/CROWDBENCH.md`); handed a 32 KiB 8-way cache, gemm reproduced
+//! the hotel H-H row of a table of 2026-12-18 to the last bit. What still chooses its path by the CPU at run time is gemm's
 //! kernel (FMA, else scalar; its AVX-512 kernels are not built) and glibc's `expf` (by the same
 //! features), so the CPU stays part of what a result depends on and is recorded.
 //!
@@ -64,7 +64,9 @@ impl Cpu {
 /// differs from `here`'s (other features, or another architecture): its weights may differ in
 /// their last bits from a run trained here (the module doc). Nothing when the dispatch is the
 /// same (another model or other caches: the cache gemm blocks by is pinned), or the run did not
-/// record a CPU (runs before 2026-12-24).
+/// record a CPU (runs before 2026-12-24). Not told apart: a run trained on another level-1
+/// cache by a build between the CPU record and the pin (commits d23ec7b to 63a3d2c, the
+/// afternoon of 2026-12-24), whose weights can differ.
 pub fn other_cpu_note(recorded: Option<&Cpu>, here: &Cpu) -> Option<String> {
     let recorded = recorded?;
     (dispatch_features(recorded) != dispatch_features(here)).then(|| {

@@ -40,24 +40,39 @@ pub fn train_device() -> Device {
 
 #[cfg(test)]
 mod tests {
-    use gemm_common::cache::{CACHE_INFO, PINNED_L1, kernel_params};
+    use gemm_common::cache::{CACHE_INFO, CacheInfo, PINNED_L1, kernel_params, pin_l1};
 
-    /// The patched gemm-common (`vendor/gemm-common/CROWDBENCH.md`; `PINNED_L1` exists only
-    /// there, so without the patch this does not compile): the level-1 cache is the pinned one
-    /// whatever this host has, so a product over 2048 terms is summed in two blocks of 1024 (a
-    /// 32 KiB 8-way cache, as read on many hosts, gives four of 512).
+    fn cache(kib: usize, ways: usize) -> CacheInfo {
+        CacheInfo {
+            associativity: ways,
+            cache_bytes: kib * 1024,
+            cache_line_bytes: 64,
+        }
+    }
+
+    fn fields(c: CacheInfo) -> (usize, usize, usize) {
+        (c.cache_bytes, c.associativity, c.cache_line_bytes)
+    }
+
+    /// The patched gemm-common (`vendor/gemm-common/CROWDBENCH.md`; `PINNED_L1` and `pin_l1`
+    /// exist only there, so without the patch this does not compile). A host's caches as
+    /// another machine reports them (32 KiB 8-way L1d) come out with the pinned level 1 and
+    /// their own levels 2 and 3, and the caches gemm uses here are pinned: on this workspace's
+    /// machine, whose L1d is 48 KiB 12-way itself, only that first part tells the pin apart
+    /// from the detected cache.
     #[test]
     fn gemm_sums_in_blocks_that_do_not_depend_on_the_host() {
-        let l1 = CACHE_INFO[0];
         let pinned = (48 * 1024, 12, 64);
-        assert_eq!(
-            (l1.cache_bytes, l1.associativity, l1.cache_line_bytes),
-            pinned
-        );
-        let p = PINNED_L1;
-        assert_eq!((p.cache_bytes, p.associativity, p.cache_line_bytes), pinned);
-        // The f32 FMA kernel's mr and nr (16, 6), rows 64, columns 128.
+        assert_eq!(fields(PINNED_L1), pinned);
+        let other_host = pin_l1([cache(32, 8), cache(256, 8), cache(2048, 16)]);
+        assert_eq!(fields(other_host[0]), pinned);
+        assert_eq!(fields(other_host[1]), (256 * 1024, 8, 64));
+        assert_eq!(fields(other_host[2]), (2048 * 1024, 16, 64));
+        assert_eq!(fields(CACHE_INFO[0]), pinned);
+        // The f32 FMA kernel's mr and nr (16, 6), 128 columns: the summed dimension is split
+        // into even blocks of at most 1024 (a 32 KiB 8-way L1d: 512, so 500 for 1500 terms).
         assert_eq!(kernel_params(64, 128, 2048, 16, 6, 4).kc, 1024);
+        assert_eq!(kernel_params(64, 128, 1500, 16, 6, 4).kc, 750);
         assert_eq!(kernel_params(64, 128, 300, 16, 6, 4).kc, 300);
     }
 }
