@@ -7,12 +7,13 @@
 //! four of the five splits, by at most 0.0044 m of ADE, while the commit that had trained those
 //! references, rebuilt that day, wrote the new bytes: the host under the workspace had changed
 //! (README, "Measured (learned models)"). The cause was found the same day: the `gemm` crate
-//! behind burn's flex backend sizes the block of a product's summed dimension from the host's
+//! behind burn's flex backend sizes the blocks of a product's summed dimension from the host's
 //! level-1 cache, so the weight gradients were summed in another order. That cache is now
 //! pinned (`vendor/gemm-common/CROWDBENCH.md`); handed a 32 KiB 8-way cache, gemm reproduced
-//! the hotel H-H row of a table of 2026-12-18 to the last bit. What still chooses its path by the CPU at run time is gemm's
-//! kernel (FMA, else scalar; its AVX-512 kernels are not built) and glibc's `expf` (by the same
-//! features), so the CPU stays part of what a result depends on and is recorded.
+//! the hotel H-H and zara1 hho_cv rows of a table of 2026-12-18 to the last bit. What still
+//! chooses its path by the CPU at run time is gemm's kernel (FMA, else scalar; its AVX-512
+//! kernels are not built) and glibc's `expf` (by the same features), so the CPU stays part of
+//! what a result depends on and is recorded.
 //!
 //! What is recorded: the model name, the SIMD features that such dispatch looks at, and the
 //! cache sizes, as the operating system reports them (Linux: `/proc/cpuinfo` and
