@@ -7,8 +7,9 @@
 //! split (the other four scenes) 11.2: at 1200 windows the synthetic run saw a quarter of the
 //! real run's trajectories per epoch, and on some crowds had not converged after its 4 epochs
 //! (the steered hotel crowd: validation ADE 1.44, 0.96, 0.78, 0.61 m over the epochs; at the
-//! same agents per epoch 0.42, 0.24, 0.22, 0.19 m; docs/calibration.md, "The repulsion's steering"). A
-//! comparison of the two trainings should not depend on how crowded each side's windows are.
+//! same agents per epoch 0.42, 0.24, 0.22, 0.19 m; docs/calibration.md, "The repulsion's
+//! steering"). A comparison of the two trainings should not depend on how crowded each side's
+//! windows are.
 //!
 //! The rule: the synthetic run's windows per epoch are the preset's times the real training
 //! windows' mean agent count over its own (rounded), and never fewer than the preset's. Why
