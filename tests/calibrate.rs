@@ -404,3 +404,90 @@ fn every_route_seen_is_a_flow_at_one_track() {
         |m: &crowdbench::calibrate::Measured| -> usize { m.flows.iter().map(|f| f.tracks).sum() };
     assert_eq!((tracks(&three), tracks(&one)), (132, 147));
 }
+
+#[test]
+fn with_dwell_by_duration_the_fit_lengthens_the_stays_and_keeps_the_stoppers_seen() {
+    // A street whose walkers stop at a spot in the middle: calibrated once as by default (the
+    // dwelling factor on the share of stoppers) and once with `--dwell-by duration` (on their
+    // stays). One measurement, two files: the default keeps the stays seen and scales the
+    // share, the other keeps the share seen and scales both ends of the stays alike.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = |p: &Path| p.to_str().expect("utf-8").to_string();
+    let sc = dir.path().join("street.json");
+    let data = dir.path().join("street");
+    std::fs::write(
+        &sc,
+        r#"{"name": "street", "seed": 5, "bounds": {"min": [0, 0], "max": [24, 8]},
+        "flows": [
+          {"origin": {"rect": [0, 1, 1, 7]}, "destination": {"rect": [23, 1, 24, 7]}, "rate_per_min": 12,
+           "dwell": {"fraction": 0.3, "spots": [[12, 4]], "duration_s": [6, 60]}},
+          {"origin": {"rect": [23, 1, 24, 7]}, "destination": {"rect": [0, 1, 1, 7]}, "rate_per_min": 12}],
+        "simulation": {"duration_s": 600}}"#,
+    )
+    .expect("write");
+    let r = bench(&["simulate", &path(&sc), "--out", &path(&data)]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let fit = |by: &str| {
+        let out = dir.path().join(format!("fit_{by}.json"));
+        let report = dir.path().join(format!("fit_{by}.report.json"));
+        let r = bench(&[
+            "calibrate",
+            "--dataset",
+            &path(&data),
+            "--scene",
+            "street",
+            "--out",
+            &path(&out),
+            "--rounds",
+            "2",
+            "--duration-s",
+            "600",
+            "--dwell-by",
+            by,
+            "--json",
+            &path(&report),
+        ]);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let doc: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&report).expect("report")).expect("json");
+        let written: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&out).expect("scenario")).expect("json");
+        (doc, written)
+    };
+    let (share_doc, share) = fit("share");
+    let (dur_doc, dur) = fit("duration");
+    assert_eq!(
+        share_doc["measured"], dur_doc["measured"],
+        "one measurement"
+    );
+    // The flow with the most stoppers (the test part's entries and exits are clustered into
+    // a few flows each way); the written flows are in the measured order.
+    let flows = share_doc["measured"]["flows"].as_array().expect("flows");
+    let frac = |f: &serde_json::Value| f["dwell_fraction"].as_f64().unwrap();
+    let k = (0..flows.len())
+        .max_by(|&a, &b| frac(&flows[a]).total_cmp(&frac(&flows[b])))
+        .expect("a flow");
+    let (m_frac, m_s) = (frac(&flows[k]), &flows[k]["dwell_s"]);
+    assert!(m_frac > 0.1, "{flows:?}");
+    let dwell = |w: &serde_json::Value| w["flows"][k]["dwell"].clone();
+    let (ds, dd) = (dwell(&share), dwell(&dur));
+    // Default: the stays seen, the share scaled.
+    assert_eq!(&ds["duration_s"], m_s);
+    assert!(
+        (ds["fraction"].as_f64().unwrap() - m_frac).abs() > 1e-3,
+        "{ds} vs {m_frac}"
+    );
+    // Duration: the share seen, both ends of the stays scaled by one factor.
+    assert!(
+        (dd["fraction"].as_f64().unwrap() - m_frac).abs() < 6e-4,
+        "{dd} vs {m_frac}"
+    );
+    let ratio = |k: usize| dd["duration_s"][k].as_f64().unwrap() / m_s[k].as_f64().unwrap();
+    assert!((ratio(0) - 1.0).abs() > 0.02, "{dd} vs {m_s}");
+    assert!((ratio(0) - ratio(1)).abs() < 0.02, "{dd} vs {m_s}");
+    let described = |w: &serde_json::Value| w["description"].as_str().unwrap().to_string();
+    assert!(described(&dur).contains("--dwell-by duration"));
+    assert!(described(&dur).contains("stays ×"));
+    assert!(!described(&share).contains("--dwell-by"));
+    assert!(described(&share).contains("dwelling share ×"));
+}

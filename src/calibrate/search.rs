@@ -42,6 +42,8 @@ pub struct CalibrateRequest<'a> {
     /// Tracks an (entry, exit) pair needs to be a flow ([`super::MIN_FLOW_TRACKS`] by default;
     /// 0 keeps every route, as 1 does; `bench calibrate` refuses it).
     pub min_flow_tracks: usize,
+    /// What the dwelling factor scales: the share of stoppers or their stays.
+    pub dwell_by: spec::DwellFit,
 }
 
 /// The measured scene a calibration builds its scenarios from.
@@ -94,7 +96,7 @@ impl Scene<'_> {
             self.req.seed,
             self.measured,
             self.obstacles.to_vec(),
-            (factors, b.avoidance),
+            (factors, b.avoidance, self.req.dwell_by),
         );
         if let Some(d) = self.req.duration_s {
             s.simulation.duration_s = Some(d);

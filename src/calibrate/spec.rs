@@ -13,8 +13,36 @@ use crate::scenario::spec::{
 /// key is left out: plain Poisson arrivals).
 pub const BURSTS_FROM: f64 = 1.05;
 
-/// The scenario of `measured` with the fit's factors (speed, rate, dwelling, burst size) and
-/// the avoidance applied.
+/// What the fit's dwelling factor scales to bring the synthetic standing share to the real one
+/// (`bench calibrate --dwell-by`).
+///
+/// - `share` (the default, every shipped scene but zara2's): the share of a flow's arrivals who
+///   stop and the visits' rates: more people stop, each for the stays measured;
+/// - `duration`: the stays of the dwellers and the visitors: as many people stop as were seen
+///   stopping, each for longer. Why it exists: the measured stays are the p10–p90 range of the
+///   stops seen, drawn log-uniformly, so the long stays of the recording's tail (and the stays
+///   cut by its start and end) are missing from them, and the standing share falls short. On
+///   zara2 the share fit then sent 1.75 times as many walkers to a dwell spot (16 % of the test
+///   part's tracks stop for 4 s or more against the real 9 %), and each one's detour to its spot
+///   bent its 8 s sub-tracks: straightness W1/σ 0.48–0.53 on seeds 7–9; with its stops left
+///   out 0.18–0.25 (docs/calibration.md, "Stays, not stoppers").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum DwellFit {
+    #[default]
+    Share,
+    Duration,
+}
+
+/// A stay range `[min, max]` scaled by `f` (within the format's 3600 s), to 0.1 s.
+fn scaled_stay(d: [f64; 2], f: f64) -> [f64; 2] {
+    // Divided rather than multiplied by the step, so the file reads 70.1, not 70.10000000000001.
+    let s = |x: f64| ((x * f * 10.0).round() / 10.0).clamp(0.1, 3600.0);
+    [s(d[0]), s(d[1]).max(s(d[0]))]
+}
+
+/// The scenario of `measured` with the fit's factors (speed, rate, dwelling, burst size), the
+/// avoidance and what the dwelling factor scales ([`DwellFit`]) applied.
 pub fn scenario_spec(
     name: &str,
     description: String,
@@ -22,10 +50,20 @@ pub fn scenario_spec(
     seed: u64,
     measured: &Measured,
     obstacles: Vec<ObstacleSpec>,
-    ([speed_scale, rate_scale, dwell_scale, burst_size], avoidance): ([f64; 4], Avoidance),
+    ([speed_scale, rate_scale, dwell_scale, burst_size], avoidance, dwell_by): (
+        [f64; 4],
+        Avoidance,
+        DwellFit,
+    ),
 ) -> ScenarioSpec {
     let v = measured.view;
     let r3 = |x: f64| round_to(x, 0.001);
+    // The factor goes to the share of stoppers (and the visits' rates) or to their stays.
+    let (share_scale, stay) = match dwell_by {
+        DwellFit::Share => (dwell_scale, 1.0),
+        DwellFit::Duration => (1.0, dwell_scale),
+    };
+    let stays = |d: [f64; 2]| if stay == 1.0 { d } else { scaled_stay(d, stay) };
     let flows = measured
         .flows
         .iter()
@@ -55,10 +93,10 @@ pub fn scenario_spec(
                 size: [2, f.group_max],
             }),
             dwell: (f.dwell_fraction > 0.0 && !f.dwell_spots.is_empty()).then(|| DwellSpec {
-                fraction: r3((f.dwell_fraction * dwell_scale).min(1.0)),
+                fraction: r3((f.dwell_fraction * share_scale).min(1.0)),
                 spots: f.dwell_spots.clone(),
                 spread_m: None,
-                duration_s: f.dwell_s,
+                duration_s: stays(f.dwell_s),
             }),
             pauses: (f.pause_rate_per_min > 0.0).then(|| PauseSpec {
                 rate_per_min: r3(f.pause_rate_per_min),
@@ -78,7 +116,7 @@ pub fn scenario_spec(
                 label: Some(format!("visit_{i}")),
                 origin: square.clone(),
                 destination: square,
-                rate_per_min: Some(r3(v.rate_per_min * dwell_scale)),
+                rate_per_min: Some(r3(v.rate_per_min * share_scale)),
                 initial_count: None,
                 initial_region: None,
                 speed: None,
@@ -91,7 +129,7 @@ pub fn scenario_spec(
                     fraction: 1.0,
                     spots: vec![v.place],
                     spread_m: None,
-                    duration_s: v.stay_s,
+                    duration_s: stays(v.stay_s),
                 }),
                 pauses: None,
                 bursts: None,
@@ -147,15 +185,23 @@ pub fn description(
     ),
 ) -> String {
     let text = format!(
-        "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops (dwelling share × {dwell:.3}), {} places where {} people appeared, stood a while and vanished (visits, their rates × {dwell:.3}), {}, annotation noise {:.3} m{}; the {} fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame{} and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (tried smooth at 6, 12, 18 and 24° and by turns at 5, 10, 15 and 20°: the drift whose walking motion is closest among those that keep the median turn per step in every neighbour band within 1° of the real one or no further off than straight walkers, written if closer than walking straight after its refit); arrival waves: {} (tried log-normal at spreads of 0.25, 0.5, 0.75 and 1 and on/off at on-shares of 0.8, 0.65, 0.5 and 0.4 when the fitted crowd's people per frame vary less than the real ones: the closest in walking motion and people per frame, written if closer than steady rates, refitted if that comes closer still).",
+        "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops ({}), {} places where {} people appeared, stood a while and vanished (visits, their {}), {}, annotation noise {:.3} m{}; the {} fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame{} and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (tried smooth at 6, 12, 18 and 24° and by turns at 5, 10, 15 and 20°: the drift whose walking motion is closest among those that keep the median turn per step in every neighbour band within 1° of the real one or no further off than straight walkers, written if closer than walking straight after its refit); arrival waves: {} (tried log-normal at spreads of 0.25, 0.5, 0.75 and 1 and on/off at on-shares of 0.8, 0.65, 0.5 and 0.4 when the fitted crowd's people per frame vary less than the real ones: the closest in walking motion and people per frame, written if closer than steady rates, refitted if that comes closer still).",
         req.command,
         crate::VERSION,
         req.source,
         measured.flows.len(),
         measured.walkers - measured.walkers_left_out,
         measured.walkers,
+        match req.dwell_by {
+            DwellFit::Share => format!("dwelling share × {dwell:.3}"),
+            DwellFit::Duration => format!("stays × {dwell:.3}, the dwelling share as seen"),
+        },
         measured.visits.len(),
         measured.standers,
+        match req.dwell_by {
+            DwellFit::Share => format!("rates × {dwell:.3}"),
+            DwellFit::Duration => format!("stays × {dwell:.3}"),
+        },
         if burst >= BURSTS_FROM {
             format!("walkers arriving in bursts of {burst:.3} on average")
         } else {
@@ -215,4 +261,97 @@ pub fn description(
         list(&super::steering::V0S_M2_S2),
         super::fit::SCORE_SEEDS,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{DwellFit, scaled_stay, scenario_spec};
+    use crate::calibrate::avoidance::Avoidance;
+    use crate::calibrate::visits::MeasuredVisit;
+    use crate::calibrate::{Measured, MeasuredFlow};
+
+    fn measured() -> Measured {
+        let flow = MeasuredFlow {
+            origin: [0.0, 0.0, 1.0, 4.0],
+            destination: [19.0, 0.0, 20.0, 4.0],
+            tracks: 20,
+            arrivals: 20,
+            rate_per_min: 3.0,
+            speed_mean_m_s: 1.2,
+            speed_std_m_s: 0.2,
+            group_fraction: 0.0,
+            group_max: 1,
+            dwell_fraction: 0.2,
+            dwell_spots: vec![[10.0, 2.0]],
+            dwell_s: [8.0, 40.0],
+            pause_rate_per_min: 0.0,
+            pause_s: [0.8, 0.8],
+        };
+        let visit = MeasuredVisit {
+            place: [5.0, 3.0],
+            region: [4.25, 2.25, 5.75, 3.75],
+            tracks: 2,
+            arrivals: 2,
+            rate_per_min: 0.5,
+            group_fraction: 0.0,
+            group_max: 1,
+            stay_s: [10.0, 20.0],
+            mean_standing: 0.1,
+        };
+        Measured {
+            view: [0.0, 0.0, 20.0, 4.0],
+            recorded_s: 600.0,
+            tracks: 22,
+            walkers: 20,
+            standers: 2,
+            walkers_left_out: 0,
+            flows: vec![flow],
+            visits: vec![visit],
+            noise_m: 0.0,
+            noise_samples: 0,
+        }
+    }
+
+    #[test]
+    fn the_dwelling_factor_scales_the_stoppers_or_their_stays() {
+        let m = measured();
+        let spec = |by| {
+            let factors = [1.0, 1.0, 1.5, 1.0];
+            let s = scenario_spec(
+                "s",
+                String::new(),
+                "x",
+                7,
+                &m,
+                vec![],
+                (factors, Avoidance::Repulsion, by),
+            );
+            let (f, v) = (&s.flows[0], &s.flows[1]);
+            let (fd, vd) = (f.dwell.as_ref().unwrap(), v.dwell.as_ref().unwrap());
+            (
+                fd.fraction,
+                fd.duration_s,
+                v.rate_per_min.unwrap(),
+                vd.duration_s,
+            )
+        };
+        // Share: 1.5 times the stoppers and visitors, each for the stays seen.
+        assert_eq!(
+            spec(DwellFit::Share),
+            (0.3, [8.0, 40.0], 0.75, [10.0, 20.0])
+        );
+        // Duration: the stoppers and visitors seen, each staying 1.5 times as long.
+        assert_eq!(
+            spec(DwellFit::Duration),
+            (0.2, [12.0, 60.0], 0.5, [15.0, 30.0])
+        );
+    }
+
+    #[test]
+    fn a_scaled_stay_keeps_to_the_format() {
+        assert_eq!(scaled_stay([8.0, 40.0], 1.753), [14.0, 70.1]);
+        // Within the format's 3600 s, and min ≤ max.
+        assert_eq!(scaled_stay([1000.0, 2000.0], 3.0), [3000.0, 3600.0]);
+        assert_eq!(scaled_stay([2000.0, 2400.0], 3.0), [3600.0, 3600.0]);
+    }
 }

@@ -1,6 +1,7 @@
-//! `bench calibrate --scene S [--dataset D] [--out FILE] [--rounds N] [--json FILE]`: fits a
-//! scenario to a real scene (`crate::calibrate`) and writes it as a scenario file; prints what
-//! was measured, the fit and the crowd statistics of the result beside the real ones.
+//! `bench calibrate --scene S [--dataset D] [--out FILE] [--rounds N] [--dwell-by W]
+//! [--json FILE]`: fits a scenario to a real scene (`crate::calibrate`) and writes it as a
+//! scenario file; prints what was measured, the fit and the crowd statistics of the result
+//! beside the real ones.
 
 mod printout;
 
@@ -13,6 +14,7 @@ use anyhow::Context;
 use clap::Args;
 use serde_json::json;
 
+use crate::calibrate::spec::DwellFit;
 use crate::calibrate::{CalibrateRequest, calibrate};
 use crate::data::Dataset;
 use crate::data::stats::{StatsPart, load_stats_input};
@@ -73,6 +75,13 @@ pub struct CalibrateArgs {
     /// every route seen, at a rate from as few as one arrival (calibrated/zara1's file).
     #[arg(long, default_value_t = crate::calibrate::MIN_FLOW_TRACKS)]
     pub min_flow_tracks: usize,
+    /// What the fit's dwelling factor scales to reach the real standing share: `share`, the
+    /// share of walkers who stop at a dwell spot (and the visits' rates), or `duration`, their
+    /// stays, as many stopping as were seen (zara_like's file: its share fit sent 1.75 times
+    /// the real stoppers on detours to their spots; docs/calibration.md, "Stays, not
+    /// stoppers").
+    #[arg(long, value_enum, default_value_t = DwellFit::Share)]
+    pub dwell_by: DwellFit,
 }
 
 fn refuse_foreign(out: &std::path::Path) -> anyhow::Result<()> {
@@ -125,6 +134,9 @@ fn command_of(a: &CalibrateArgs) -> String {
     }
     if a.min_flow_tracks != crate::calibrate::MIN_FLOW_TRACKS {
         c += &format!(" --min-flow-tracks {}", a.min_flow_tracks);
+    }
+    if a.dwell_by == DwellFit::Duration {
+        c += " --dwell-by duration";
     }
     c
 }
@@ -193,6 +205,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
         steering: a.steering,
         path: &out,
         min_flow_tracks: a.min_flow_tracks,
+        dwell_by: a.dwell_by,
     };
     let mut c = calibrate(&input.recordings, obstacles.obstacles, &req)?;
     outln!("{}", summary(&c));
@@ -210,6 +223,7 @@ pub fn run(a: CalibrateArgs) -> anyhow::Result<ExitCode> {
             "dataset": a.dataset,
             "scene": a.scene,
             "min_flow_tracks": a.min_flow_tracks,
+            "dwell_by": a.dwell_by,
             "scenario": out,
             "measured": c.measured,
             "fit": c.fit,
