@@ -471,23 +471,48 @@ fn with_dwell_by_duration_the_fit_lengthens_the_stays_and_keeps_the_stoppers_see
     assert!(m_frac > 0.1, "{flows:?}");
     let dwell = |w: &serde_json::Value| w["flows"][k]["dwell"].clone();
     let (ds, dd) = (dwell(&share), dwell(&dur));
-    // Default: the stays seen, the share scaled.
+    // Default: the stays seen, the share scaled by the factor its description names.
     assert_eq!(&ds["duration_s"], m_s);
+    let described = |w: &serde_json::Value| w["description"].as_str().unwrap().to_string();
+    let factor = |text: &str, key: &str| -> f64 {
+        let at = text
+            .find(key)
+            .unwrap_or_else(|| panic!("no `{key}` in {text}"));
+        let rest = &text[at + key.len()..];
+        rest[..rest
+            .find(|c: char| c != '.' && !c.is_ascii_digit())
+            .unwrap()]
+            .parse()
+            .unwrap()
+    };
+    assert!(!described(&share).contains("--dwell-by"));
+    assert!(described(&share).contains("(visits, their rates × "));
+    let g = factor(&described(&share), "dwelling share × ");
+    let want = (m_frac * g).min(1.0);
+    // The file's share is rounded to 0.001, and so is the description's factor.
+    let slack = 5e-4 + m_frac * 5e-4 + 1e-9;
     assert!(
-        (ds["fraction"].as_f64().unwrap() - m_frac).abs() > 1e-3,
-        "{ds} vs {m_frac}"
+        (ds["fraction"].as_f64().unwrap() - want).abs() <= slack,
+        "{ds} vs {m_frac} × {g}"
     );
-    // Duration: the share seen, both ends of the stays scaled by one factor.
+    // Duration: the share seen, both ends of the stays scaled by the factor its description
+    // names (the kept round's; a stay is rounded to 0.1 s).
     assert!(
         (dd["fraction"].as_f64().unwrap() - m_frac).abs() < 6e-4,
         "{dd} vs {m_frac}"
     );
-    let ratio = |k: usize| dd["duration_s"][k].as_f64().unwrap() / m_s[k].as_f64().unwrap();
-    assert!((ratio(0) - 1.0).abs() > 0.02, "{dd} vs {m_s}");
-    assert!((ratio(0) - ratio(1)).abs() < 0.02, "{dd} vs {m_s}");
-    let described = |w: &serde_json::Value| w["description"].as_str().unwrap().to_string();
     assert!(described(&dur).contains("--dwell-by duration"));
-    assert!(described(&dur).contains("stays ×"));
-    assert!(!described(&share).contains("--dwell-by"));
-    assert!(described(&share).contains("dwelling share ×"));
+    assert!(described(&dur).contains("(visits, their stays × "));
+    let f = factor(&described(&dur), "stays × ");
+    assert!((f - 1.0).abs() > 0.01, "the fit moved the stays: {f}");
+    for k in 0..2 {
+        let (got, seen) = (
+            dd["duration_s"][k].as_f64().unwrap(),
+            m_s[k].as_f64().unwrap(),
+        );
+        assert!(
+            (got - seen * f).abs() <= 0.05 + seen * 5e-4,
+            "{dd} vs {m_s} × {f}"
+        );
+    }
 }

@@ -26,7 +26,8 @@
 //!
 //! Three factors are then **fitted** ([`fit`]): the scenario is simulated, and the desired
 //! speeds are scaled by real / synthetic median walking speed, the arrival rates by real /
-//! synthetic walkers in view, the dwelling share by real / synthetic standing share, for a few
+//! synthetic walkers in view, the dwelling share (or with `--dwell-by duration` the stays,
+//! [`spec::DwellFit`]) by real / synthetic standing share, for a few
 //! rounds (avoidance and crowding slow walkers below their desired speed, so the measured
 //! figures alone miss); the round that came closest is kept. The fit is run with each of two
 //! **avoidances** ([`avoidance`]: the elliptical repulsion, or a weak one with anticipation),
@@ -149,6 +150,8 @@ pub struct Calibration {
     pub real_stats: CrowdStats,
     /// The rounds of the chosen avoidance's fit.
     pub fit: Vec<FitRound>,
+    /// What the rounds' dwelling factor scaled.
+    pub dwell_by: spec::DwellFit,
     /// Both avoidances' fits, the chosen one marked ([`avoidance`]).
     pub avoidance: Vec<AvoidanceTrial>,
     /// The drifts tried at the chosen avoidance, the written one marked (none: no drift)

@@ -362,6 +362,7 @@ pub fn calibrate(
         real,
         real_stats,
         fit: written.rounds,
+        dwell_by: req.dwell_by,
         avoidance,
         wander,
         waves,

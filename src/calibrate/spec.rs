@@ -16,22 +16,48 @@ pub const BURSTS_FROM: f64 = 1.05;
 /// What the fit's dwelling factor scales to bring the synthetic standing share to the real one
 /// (`bench calibrate --dwell-by`).
 ///
-/// - `share` (the default, every shipped scene but zara2's): the share of a flow's arrivals who
-///   stop and the visits' rates: more people stop, each for the stays measured;
+/// - `share` (the default, every shipped scene but `zara_like`): the share of a flow's arrivals
+///   who stop and the visits' rates: more people stop, each for the stays measured;
 /// - `duration`: the stays of the dwellers and the visitors: as many people stop as were seen
 ///   stopping, each for longer. Why it exists: the measured stays are the p10–p90 range of the
 ///   stops seen, drawn log-uniformly, so the long stays of the recording's tail (and the stays
 ///   cut by its start and end) are missing from them, and the standing share falls short. On
 ///   zara2 the share fit then sent 1.75 times as many walkers to a dwell spot (16 % of the test
-///   part's tracks stop for 4 s or more against the real 9 %), and each one's detour to its spot
-///   bent its 8 s sub-tracks: straightness W1/σ 0.48–0.53 on seeds 7–9; with its stops left
+///   part's tracks stopped for 4 s or more and ended 3 m or more from where they began, against
+///   the real 9 %), and each one's detour to its spot bent its 8 s sub-tracks: straightness W1/σ 0.48–0.53 on seeds 7–9; with its stops left
 ///   out 0.18–0.25 (docs/calibration.md, "Stays, not stoppers").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum DwellFit {
+    /// The share of walkers who stop at a dwell spot, and the visits' rates.
     #[default]
     Share,
+    /// The stays of the dwellers and visitors (both ends of each range).
     Duration,
+}
+
+impl DwellFit {
+    /// What a factor `f` did, for the description: to the flows' stops and to the visits.
+    pub fn describe(self, f: f64) -> (String, String) {
+        match self {
+            DwellFit::Share => (
+                format!("dwelling share × {f:.3}"),
+                format!("rates × {f:.3}"),
+            ),
+            DwellFit::Duration => (
+                format!("stays × {f:.3}, the dwelling share as seen"),
+                format!("stays × {f:.3}"),
+            ),
+        }
+    }
+
+    /// The factor's name in the fit's printed rounds.
+    pub fn factor_name(self) -> &'static str {
+        match self {
+            DwellFit::Share => "dwelling share",
+            DwellFit::Duration => "stays",
+        }
+    }
 }
 
 /// A stay range `[min, max]` scaled by `f` (within the format's 3600 s), to 0.1 s.
@@ -184,6 +210,7 @@ pub fn description(
         f64,
     ),
 ) -> String {
+    let (stops, visits) = req.dwell_by.describe(dwell);
     let text = format!(
         "Calibrated by `{}` (crowdbench {}) from {}: {} flows from the regions where the real walkers appear to where each flow's walkers were last seen ({} of {} walkers; the rates cover the others' time in view), desired speeds the flows' median walking speeds × {speed:.3}, arrival rates × {rate:.3}, stops and pauses from the real walkers' stops ({}), {} places where {} people appeared, stood a while and vanished (visits, their {}), {}, annotation noise {:.3} m{}; the {} fitted by simulation to the real median walking speed {:.3} m/s, {:.2} people per frame{} and standing share {:.3}; avoidance: {} (of the two fitted, the one whose walking motion is closer to the real); wandering: {} (tried smooth at 6, 12, 18 and 24° and by turns at 5, 10, 15 and 20°: the drift whose walking motion is closest among those that keep the median turn per step in every neighbour band within 1° of the real one or no further off than straight walkers, written if closer than walking straight after its refit); arrival waves: {} (tried log-normal at spreads of 0.25, 0.5, 0.75 and 1 and on/off at on-shares of 0.8, 0.65, 0.5 and 0.4 when the fitted crowd's people per frame vary less than the real ones: the closest in walking motion and people per frame, written if closer than steady rates, refitted if that comes closer still).",
         req.command,
@@ -192,16 +219,10 @@ pub fn description(
         measured.flows.len(),
         measured.walkers - measured.walkers_left_out,
         measured.walkers,
-        match req.dwell_by {
-            DwellFit::Share => format!("dwelling share × {dwell:.3}"),
-            DwellFit::Duration => format!("stays × {dwell:.3}, the dwelling share as seen"),
-        },
+        stops,
         measured.visits.len(),
         measured.standers,
-        match req.dwell_by {
-            DwellFit::Share => format!("rates × {dwell:.3}"),
-            DwellFit::Duration => format!("stays × {dwell:.3}"),
-        },
+        visits,
         if burst >= BURSTS_FROM {
             format!("walkers arriving in bursts of {burst:.3} on average")
         } else {

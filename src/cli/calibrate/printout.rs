@@ -196,10 +196,11 @@ fn fit_rounds(c: &Calibration) -> String {
     let mut s = format!("\nfit of the written one (real: {}):\n", t(&c.real));
     for (k, f) in c.fit.iter().enumerate() {
         s.push_str(&format!(
-            "  round {}: speed × {:.3}, rate × {:.3}, dwelling × {:.3}, bursts of {:.3} → {} (miss {:.3})\n",
+            "  round {}: speed × {:.3}, rate × {:.3}, {} × {:.3}, bursts of {:.3} → {} (miss {:.3})\n",
             k + 1,
             f.speed_scale,
             f.rate_scale,
+            c.dwell_by.factor_name(),
             f.dwell_scale,
             f.burst_size,
             t(&f.got),
