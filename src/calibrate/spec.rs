@@ -24,8 +24,9 @@ pub const BURSTS_FROM: f64 = 1.05;
 ///   cut by its start and end) are missing from them, and the standing share falls short. On
 ///   zara2 the share fit then sent 1.75 times as many walkers to a dwell spot (16 % of the test
 ///   part's tracks stopped for 4 s or more and ended 3 m or more from where they began, against
-///   the real 9 %), and each one's detour to its spot bent its 8 s sub-tracks: straightness W1/σ 0.48–0.53 on seeds 7–9; with its stops left
-///   out 0.18–0.25 (docs/calibration.md, "Stays, not stoppers").
+///   the real 9 %), and each one's detour to its spot bent its 8 s sub-tracks: straightness
+///   W1/σ 0.48–0.53 on seeds 7–9; with its stops left out 0.18–0.25 (docs/calibration.md,
+///   "Stays, not stoppers").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum DwellFit {
@@ -84,12 +85,16 @@ pub fn scenario_spec(
 ) -> ScenarioSpec {
     let v = measured.view;
     let r3 = |x: f64| round_to(x, 0.001);
-    // The factor goes to the share of stoppers (and the visits' rates) or to their stays.
-    let (share_scale, stay) = match dwell_by {
-        DwellFit::Share => (dwell_scale, 1.0),
-        DwellFit::Duration => (1.0, dwell_scale),
+    // The factor goes to the share of stoppers (and the visits' rates) or to their stays; a
+    // factor of 1 (the fit's first round) leaves the measured stays unrounded.
+    let share_scale = match dwell_by {
+        DwellFit::Share => dwell_scale,
+        DwellFit::Duration => 1.0,
     };
-    let stays = |d: [f64; 2]| if stay == 1.0 { d } else { scaled_stay(d, stay) };
+    let stays = |d: [f64; 2]| match dwell_by {
+        DwellFit::Duration if dwell_scale != 1.0 => scaled_stay(d, dwell_scale),
+        _ => d,
+    };
     let flows = measured
         .flows
         .iter()
